@@ -1,0 +1,242 @@
+"""Feedstock query: one validated type for a surrogate query and a training point.
+
+A ``Feedstock`` describes what an engineer sprays and how: the material pair, the powder
+(diameter, morphology and its orientation, oxide shell) and the impact (angle, particle and
+substrate temperature, velocity). Units are the everyday ones (um, deg, K, m/s); ``to_scene``
+converts to the SI ``csrom.impact.Scene`` that fe_core runs.
+
+The schema covers the whole feedstock space of the mission, wider than what fe_core simulates
+today. ``fe_support()`` says whether the query can be simulated now and, if not, why: such a
+query is still valid, and the surrogate layer answers it with ``needs_fe`` and those reasons,
+never by silently treating it as a sphere.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+from fe_core.errors import InputError
+from fe_core.materials.library import get_material, material_names
+
+WHERE = "Feedstock"
+
+#: morphologies of the schema; only ``sphere`` is simulated by fe_core today
+MORPHOLOGIES = ("sphere", "ellipsoid", "dodecahedron", "hexahedron")
+
+#: default aspect ratio of an ellipsoidal particle (long / short axis), see docs/design.md
+DEFAULT_ASPECT_RATIO = 1.5
+
+#: physical bounds of the continuous fields: (low, high, low_open, high_open, unit)
+BOUNDS = {
+    "diameter_um": (0.0, 500.0, True, False, "um"),
+    "aspect_ratio": (1.0, 5.0, False, False, ""),
+    "orientation_deg": (0.0, 90.0, False, False, "deg"),
+    "oxide_thickness_um": (0.0, 5.0, False, False, "um"),
+    "impact_angle_deg": (0.0, 90.0, True, False, "deg"),
+    "particle_temperature_K": (0.0, math.inf, True, True, "K"),
+    "substrate_temperature_K": (0.0, math.inf, True, True, "K"),
+    "velocity_m_s": (0.0, 3000.0, True, False, "m/s"),
+}
+
+#: continuous inputs in the order surrogates use them
+CONTINUOUS = (
+    "diameter_um",
+    "aspect_ratio",
+    "orientation_deg",
+    "oxide_thickness_um",
+    "impact_angle_deg",
+    "particle_temperature_K",
+    "substrate_temperature_K",
+    "velocity_m_s",
+)
+#: categorical inputs
+CATEGORICAL = ("particle_material", "substrate_material", "morphology")
+
+
+def _check_number(name: str, value, lo, hi, lo_open, hi_open, unit: str) -> float:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if ok:
+        value = float(value)
+        ok = math.isfinite(value)
+        ok = ok and (value > lo if lo_open else value >= lo)
+        ok = ok and (value < hi if hi_open else value <= hi)
+    if not ok:
+        left = "(" if lo_open else "["
+        right = ")" if hi_open else "]"
+        hi_s = "inf" if math.isinf(hi) else f"{hi:g}"
+        raise InputError(WHERE, name, value, f"a number in {left}{lo:g}, {hi_s}{right} {unit}")
+    return value
+
+
+@dataclass(frozen=True)
+class Feedstock:
+    """One feedstock query or training point (validated on construction).
+
+    Attributes
+    ----------
+    particle_material, substrate_material : str
+        fe_core material names (``fe_core.materials.library.material_names()``).
+    diameter_um : float
+        Volume-equivalent particle diameter (um), in (0, 500].
+    morphology : str
+        One of ``MORPHOLOGIES``.
+    aspect_ratio : float
+        Long over short axis for ``ellipsoid`` (>= 1; 1 for the other shapes), in [1, 5].
+    orientation_deg : float
+        Tilt of the particle's long (or first) axis from the impact direction (deg), in [0, 90].
+        Meaningless for a sphere, which must have 0.
+    oxide_thickness_um : float
+        Oxide shell thickness (um), in [0, 5] and below a tenth of the diameter.
+    impact_angle_deg : float
+        Angle between trajectory and substrate surface (deg), in (0, 90]; 90 is normal.
+    particle_temperature_K, substrate_temperature_K : float
+        Initial temperatures (K), above 0 and below each material's melting temperature.
+    velocity_m_s : float or None
+        Impact velocity (m/s), in (0, 3000]; None for a query of Vcr alone.
+    """
+
+    particle_material: str = "pure_aluminium"
+    substrate_material: str = "pure_aluminium"
+    diameter_um: float = 40.0
+    morphology: str = "sphere"
+    aspect_ratio: float = 1.0
+    orientation_deg: float = 0.0
+    oxide_thickness_um: float = 0.0
+    impact_angle_deg: float = 90.0
+    particle_temperature_K: float = 293.0
+    substrate_temperature_K: float = 293.0
+    velocity_m_s: float | None = None
+
+    def __post_init__(self) -> None:
+        set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        names = material_names()
+        for fld in ("particle_material", "substrate_material"):
+            val = getattr(self, fld)
+            if not isinstance(val, str) or val.strip().lower() not in names:
+                raise InputError(WHERE, fld, val, "one of " + ", ".join(names))
+            set_(fld, val.strip().lower())
+        m = self.morphology
+        if not isinstance(m, str) or m.strip().lower() not in MORPHOLOGIES:
+            raise InputError(WHERE, "morphology", m, "one of " + ", ".join(MORPHOLOGIES))
+        set_("morphology", m.strip().lower())
+        for name in CONTINUOUS:
+            value = getattr(self, name)
+            if name == "velocity_m_s" and value is None:
+                continue
+            lo, hi, lo_open, hi_open, unit = BOUNDS[name]
+            if name.endswith("temperature_K"):
+                mat = (
+                    self.particle_material
+                    if name.startswith("particle")
+                    else self.substrate_material
+                )
+                hi = get_material(mat).melt_temperature
+                unit = f"K (below the melting temperature of {mat})"
+            set_(name, _check_number(name, value, lo, hi, lo_open, hi_open, unit))
+        if self.morphology != "ellipsoid" and self.aspect_ratio != 1.0:
+            raise InputError(
+                WHERE, "aspect_ratio", self.aspect_ratio, f"1 for a {self.morphology} particle"
+            )
+        if self.morphology == "sphere" and self.orientation_deg != 0.0:
+            raise InputError(
+                WHERE, "orientation_deg", self.orientation_deg, "0 for a sphere (no orientation)"
+            )
+        if self.oxide_thickness_um >= 0.1 * self.diameter_um:
+            raise InputError(
+                WHERE,
+                "oxide_thickness_um",
+                self.oxide_thickness_um,
+                f"less than a tenth of the diameter ({0.1 * self.diameter_um:g} um)",
+            )
+
+    # ----------------------------------------------------------------------------------------
+    @classmethod
+    def from_dict(cls, data: dict) -> Feedstock:
+        """Build from a mapping, with a clear error for unknown keys."""
+        if not isinstance(data, dict):
+            raise InputError(WHERE, "query", data, "a mapping of feedstock fields")
+        known = {f.name for f in fields(cls)}
+        for key in data:
+            if key not in known:
+                raise InputError(
+                    WHERE, str(key), data[key], "a field among " + ", ".join(sorted(known))
+                )
+        kwargs = dict(data)
+        if (
+            "morphology" in kwargs
+            and kwargs["morphology"] == "ellipsoid"
+            and "aspect_ratio" not in kwargs
+        ):
+            kwargs["aspect_ratio"] = DEFAULT_ASPECT_RATIO
+        vel = kwargs.get("velocity_m_s")
+        if vel is not None and isinstance(vel, float) and math.isnan(vel):
+            kwargs["velocity_m_s"] = None
+        return cls(**kwargs)
+
+    def to_dict(self) -> dict:
+        """Plain data (JSON- and DataFrame-ready)."""
+        return asdict(self)
+
+    def with_(self, **changes) -> Feedstock:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def fe_support(self) -> tuple[bool, list[str]]:
+        """Whether fe_core can simulate this feedstock today, and if not, the reasons.
+
+        Returns
+        -------
+        ok : bool
+        reasons : list of str
+            Plain-language reasons why not (empty when ``ok``).
+        """
+        reasons = []
+        if self.morphology != "sphere":
+            reasons.append(
+                f"morphology '{self.morphology}' is not simulated by fe_core yet (spheres only)"
+            )
+        if self.oxide_thickness_um > 0.0:
+            reasons.append(
+                f"oxide shell of {self.oxide_thickness_um:g} um is not simulated by fe_core yet"
+            )
+        return (not reasons, reasons)
+
+    def to_scene(self, resolution: int = 25, **scene_fields):
+        """The SI ``csrom.impact.Scene`` of this feedstock (velocity defaults to 600 m/s).
+
+        Raises
+        ------
+        InputError
+            When fe_core cannot simulate it (see ``fe_support``).
+        """
+        from csrom.impact.scene import Scene
+
+        ok, reasons = self.fe_support()
+        if not ok:
+            raise InputError(WHERE, "query", self.describe(), "; ".join(reasons))
+        return Scene(
+            particle_material=self.particle_material,
+            substrate_material=self.substrate_material,
+            diameter=self.diameter_um * 1e-6,
+            velocity=600.0 if self.velocity_m_s is None else self.velocity_m_s,
+            angle=self.impact_angle_deg,
+            particle_temperature=self.particle_temperature_K,
+            substrate_temperature=self.substrate_temperature_K,
+            resolution=resolution,
+            **scene_fields,
+        )
+
+    def describe(self) -> str:
+        """Short one-line description for messages."""
+        v = "" if self.velocity_m_s is None else f" at {self.velocity_m_s:g} m/s"
+        shape = self.morphology
+        if self.morphology == "ellipsoid":
+            shape += f" (AR {self.aspect_ratio:g})"
+        if self.morphology != "sphere":
+            shape += f" tilted {self.orientation_deg:g} deg"
+        return (
+            f"{self.diameter_um:g} um {self.particle_material} {shape} on "
+            f"{self.substrate_material}, {self.impact_angle_deg:g} deg, "
+            f"{self.particle_temperature_K:g} K, oxide {self.oxide_thickness_um:g} um{v}"
+        )
