@@ -1,0 +1,141 @@
+"""Matern kernel and GP predictive in plain NumPy (what ``GPRegressor.predict`` runs).
+
+scikit-learn's ``GaussianProcessRegressor.predict(return_std=True)`` costs ~0.2 ms per call in
+input validation and kernel object dispatch alone; the surrogate API needs >= 100,000
+predictions/s and <= 2 ms per single query, so the fitted quantities (training inputs over the
+length scales, ``alpha_``, the inverse Cholesky factor) are kept as arrays and the predictive
+is evaluated here. ``tests/surrogate/test_gp.py`` checks it against scikit-learn to 1e-8.
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+import numpy as np
+
+from fe_core.errors import InputError
+
+NUS = (0.5, 1.5, 2.5, np.inf)
+_S3 = np.sqrt(3.0)
+_S5 = np.sqrt(5.0)
+
+
+def check_nu(nu: float) -> float:
+    """Return ``nu`` if the closed-form Matern exists for it, else raise ``InputError``."""
+    if nu not in NUS:
+        raise InputError("GPRegressor", "nu", nu, "one of 0.5, 1.5, 2.5, inf")
+    return float(nu)
+
+
+def distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Euclidean distances, shape (m, n), between rows of ``a`` (m, d) and ``b`` (n, d).
+
+    Summed per dimension (not the ``|a|^2 + |b|^2 - 2ab`` expansion) so that small distances
+    keep full relative accuracy.
+    """
+    r2 = np.zeros((a.shape[0], b.shape[0]))
+    tmp = np.empty_like(r2)
+    for k in range(a.shape[1]):
+        np.subtract(a[:, k, None], b[None, :, k], out=tmp)
+        tmp *= tmp
+        r2 += tmp
+    return np.sqrt(r2, out=r2)
+
+
+def matern(r: np.ndarray, nu: float) -> np.ndarray:
+    """Unit-amplitude Matern correlation of the scaled distance ``r`` (any shape).
+
+    Overwrites ``r`` (in-place evaluation, fewer temporaries).
+    """
+    if nu == 0.5:
+        return np.exp(np.negative(r, out=r), out=r)
+    if nu == 1.5:
+        r *= _S3
+        e = np.exp(-r)
+        r += 1.0
+        r *= e
+        return r
+    if nu == 2.5:
+        r *= _S5
+        e = np.exp(-r)
+        p = r * r
+        p *= 1.0 / 3.0
+        p += r
+        p += 1.0
+        p *= e
+        return p
+    r *= r
+    r *= -0.5
+    return np.exp(r, out=r)
+
+
+def predictive(
+    u: np.ndarray,
+    u_train: np.ndarray,
+    alpha: np.ndarray,
+    l_inv: np.ndarray,
+    constant: float,
+    noise: float,
+    nu: float,
+    chunk: int = 4096,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Predictive mean and std (standardised target) at ``u``.
+
+    Parameters
+    ----------
+    u : ndarray, shape (m, d)
+        Query inputs, unit-box scaled and divided by the length scales.
+    u_train : ndarray, shape (n, d)
+        Training inputs, same scaling.
+    alpha : ndarray, shape (n,)
+        ``(K + sigma_n^2 I)^-1 y`` of the fit.
+    l_inv : ndarray, shape (n, n)
+        Inverse of the lower Cholesky factor of ``K + sigma_n^2 I``.
+    constant, noise : float
+        Signal variance and white-noise variance (standardised target units).
+    nu : float
+        Matern smoothness.
+    chunk : int
+        Rows per block (bounds memory at ``chunk * n`` floats).
+
+    Returns
+    -------
+    mean, std : ndarray, shape (m,)
+        The std includes the white noise (the spread of a new FE run), like scikit-learn's.
+    """
+    m = u.shape[0]
+    mean = np.empty(m)
+    var = np.empty(m)
+    a = constant * alpha
+    lt = constant * l_inv.T
+    # multi-threaded BLAS on (chunk x n) @ (n x n) products loses to one thread on a loaded
+    # 2-core machine by 4-6x (docs/surrogates.md); a single query never reaches this branch
+    ctx = _one_blas_thread() if m > 512 else contextlib.nullcontext()
+    with ctx:
+        for s in range(0, m, chunk):
+            kc = matern(distances(u[s : s + chunk], u_train), nu)
+            mean[s : s + chunk] = kc @ a
+            v = kc @ lt
+            var[s : s + chunk] = constant + noise - np.einsum("ij,ij->i", v, v)
+    np.maximum(var, 0.0, out=var)
+    return mean, np.sqrt(var)
+
+
+def _one_blas_thread():
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
+
+
+def posterior_cov(
+    u: np.ndarray, u_train: np.ndarray, l_inv: np.ndarray | None, constant: float, nu: float
+) -> np.ndarray:
+    """Latent posterior covariance, shape (m, m), among the rows of ``u`` (scaled as above).
+
+    ``l_inv`` None (no training data) gives the prior covariance.
+    """
+    kuu = constant * matern(distances(u, u), nu)
+    if l_inv is None or u_train.shape[0] == 0:
+        return kuu
+    v = (constant * matern(distances(u, u_train), nu)) @ l_inv.T
+    return kuu - v @ v.T
