@@ -1,0 +1,111 @@
+"""``csrom campaign run|status``: the command line of FE campaigns.
+
+``register(subparsers)`` adds the ``campaign`` command to the ``csrom`` parser; ``main`` is the
+same command standalone (``python -m csrom.campaign run FILE ...``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+
+DEFAULT_ROOT = "training_data"
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from csrom.campaign.runner import run_campaign
+
+    command = "csrom campaign run " + " ".join(shlex.quote(a) for a in args.argv_tail)
+    out = run_campaign(
+        args.file,
+        root=args.root,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        progress=not args.quiet,
+        retry_failed=args.retry_failed,
+        command=command,
+    )
+    if args.json:
+        print(json.dumps(out, indent=2, default=str))
+    else:
+        print(
+            f"campaign {out['campaign']}: {out['done']} done, {out['failed']} failed, "
+            f"{out['pending']} pending of {out['tasks']} ({out['ran']} run now, "
+            f"{out['skipped_done']} already done) in {out['wall_s']} s"
+        )
+    return 0 if out["pending"] == 0 else 1
+
+
+def _cmd_status(args: argparse.Namespace) -> int:
+    from csrom.campaign.status import campaign_status, format_status
+
+    st = campaign_status(args.file, root=args.root)
+    if args.json:
+        print(json.dumps(st, indent=2, default=str))
+    else:
+        print(format_status(st))
+    return 0
+
+
+def _add_common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", help="campaign TOML file (training_data/campaigns/*.toml)")
+    p.add_argument(
+        "--root", default=DEFAULT_ROOT, help="training store folder (default training_data)"
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add ``campaign run|status`` to a ``csrom`` subparsers object; return the parser."""
+    cp = subparsers.add_parser("campaign", help="FE campaigns into the training store")
+    csub = cp.add_subparsers(dest="campaign_command", required=True)
+
+    r = csub.add_parser("run", help="run a campaign's unfinished FE runs (resumable)")
+    _add_common(r)
+    r.add_argument(
+        "--workers", type=int, default=None, help="local processes (default: one per core)"
+    )
+    r.add_argument(
+        "--scheduler", default=None, help="Dask scheduler address (tcp://host:8786) to run on"
+    )
+    r.add_argument("--retry-failed", action="store_true", help="run failed runs again")
+    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.set_defaults(func=_cmd_run)
+
+    s = csub.add_parser("status", help="done / failed / pending runs and time spent")
+    _add_common(s)
+    s.set_defaults(func=_cmd_status)
+    return cp
+
+
+def _argv_tail(argv: list[str]) -> list[str]:
+    """Arguments after ``run`` (for the command recorded in the campaign log)."""
+    return argv[argv.index("run") + 1 :] if "run" in argv else argv
+
+
+def dispatch(args: argparse.Namespace, argv: list[str]) -> int:
+    """Run a parsed ``campaign`` command with clear errors (exit 2 input, 4 aborted)."""
+    from csrom.campaign.runner import CampaignAborted
+    from fe_core.errors import InputError
+
+    args.argv_tail = _argv_tail(argv)
+    try:
+        return int(args.func(args))
+    except InputError as exc:
+        print(f"csrom: error: {exc}", file=sys.stderr)
+        return 2
+    except CampaignAborted as exc:
+        print(f"csrom: campaign aborted: {exc}", file=sys.stderr)
+        return 4
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m csrom.campaign run|status ...``."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(prog="csrom", description="csrom FE campaigns")
+    sub = parser.add_subparsers(dest="command", required=True)
+    register(sub)
+    args = parser.parse_args(["campaign", *argv])
+    return dispatch(args, argv)

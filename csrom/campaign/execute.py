@@ -1,0 +1,129 @@
+"""Run one campaign task in a worker: the FE call and what is kept of it.
+
+``run_task(payload) -> dict`` is the single function every backend (in-process, local process
+pool, Dask) executes. It never raises for a failed simulation: a run stopped by a numerical
+guard (``fe_core.errors.SimulationFailed``), a Vcr search that found no bonding velocity or any
+other error comes back with ``status = "failed"`` and its reason, and is never data.
+The heavy imports (numba, the solver) happen here, after the worker's thread settings.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+import traceback
+
+from csrom.campaign.tasks import OUTPUT_COLUMNS
+
+
+def _auto_threads() -> int | None:
+    """Cores per worker thread on a Dask worker (None elsewhere)."""
+    try:
+        from distributed import get_worker
+
+        nthreads = int(get_worker().nthreads)
+    except (ImportError, ValueError, AttributeError):
+        return None
+    from csrom.campaign.workers import numba_threads_per_worker
+
+    return numba_threads_per_worker(nthreads)
+
+
+def _set_numba_threads(n) -> int | None:
+    try:
+        import numba
+    except ImportError:  # pragma: no cover - numba is a dependency
+        return None
+    if n == "auto":
+        n = _auto_threads()
+    if n is not None:
+        numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
+    return int(numba.get_num_threads())
+
+
+def _scene(params: dict, fidelity: dict):
+    from csrom.feedstock import Feedstock
+
+    extra = {}
+    if fidelity.get("end_time_ns") is not None:
+        extra["end_time"] = fidelity["end_time_ns"] * 1e-9
+    return Feedstock.from_dict(params).to_scene(fidelity["resolution"], **extra)
+
+
+def _run_vcr(scene, fidelity: dict, hint: float | None) -> tuple[dict | None, dict, str | None]:
+    from csrom.api import critical_velocity
+
+    s = fidelity["vcr"]
+    out = critical_velocity(
+        scene, mode=s["mode"], start=s["start"], step=s["step"], v_max=s["v_max"], hint=hint
+    )
+    runs = out.get("runs", [])
+    detail = {
+        "message": out.get("message", ""),
+        "hint_m_s": hint,
+        "velocities": [
+            {k: r.get(k) for k in ("velocity_m_s", "bonded", "failed", "wall_s", "dr")}
+            for r in runs
+        ],
+        "search_wall_s": out.get("wall_s"),
+    }
+    if out.get("vcr_m_s") is None:
+        return None, detail, "vcr search: " + (out.get("message") or "no critical velocity")
+    outputs = {
+        "vcr_m_s": float(out["vcr_m_s"]),
+        "vcr_resolution_m_s": float(out["resolution_m_s"]),
+        "vcr_runs": int(out.get("n_velocities", len(runs))),
+    }
+    return outputs, detail, None
+
+
+def _run_dr(scene) -> tuple[dict, dict, None]:
+    from csrom.api import simulate
+
+    out = simulate(scene, bonding=False)
+    outputs = {c: float(out[c]) for c in OUTPUT_COLUMNS["dr"]}
+    detail = {k: out.get(k) for k in ("runs", "energies", "model")}
+    return outputs, detail, None
+
+
+def run_task(payload: dict) -> dict:
+    """Run one task (``Task.payload``) and return its record (plain data).
+
+    Returns
+    -------
+    dict
+        ``key``, ``status`` ("done" | "failed"), ``outputs`` (the output columns, None when
+        failed), ``detail`` (per-velocity outcomes or per-analysis summaries), ``error``
+        (reason, None when done), ``wall_s``, ``host``, ``pid``, ``numba_threads``.
+    """
+    t0 = time.perf_counter()
+    rec = {
+        "key": payload["key"],
+        "status": "failed",
+        "outputs": None,
+        "detail": {},
+        "error": None,
+        "host": socket.gethostname(),
+        "pid": os.getpid(),
+    }
+    try:
+        rec["numba_threads"] = _set_numba_threads(payload.get("numba_threads"))
+        from fe_core.errors import SimulationFailed
+
+        try:
+            scene = _scene(payload["params"], payload["fidelity"])
+            if payload["output"] == "vcr":
+                outputs, detail, error = _run_vcr(scene, payload["fidelity"], payload.get("hint"))
+            else:
+                outputs, detail, error = _run_dr(scene)
+            rec.update(outputs=outputs, detail=detail, error=error)
+            rec["status"] = "done" if error is None else "failed"
+        except SimulationFailed as exc:
+            rec["error"] = f"SimulationFailed: {exc}"
+            rec["detail"] = {"details": getattr(exc, "details", {})}
+    except Exception as exc:  # recorded as a failed run, never as data
+        rec["error"] = f"{type(exc).__name__}: {exc}"
+        rec["detail"] = {"traceback": traceback.format_exc(limit=8)}
+    rec["wall_s"] = round(time.perf_counter() - t0, 3)
+    return rec

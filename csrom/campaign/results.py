@@ -1,0 +1,243 @@
+"""Parquet results of a training store and ``load_results``, the one way to read them.
+
+One file per finished run: ``<root>/results/<output>/<key>.parquet``, a single row with every
+Feedstock field, ``output``, ``resolution``, ``key``, ``code_version``, ``wall_s``,
+``campaign``, the output columns, plus ``host``, ``finished`` and ``detail_json`` (per-velocity
+outcomes of a Vcr search, per-analysis summaries of a DR run). A file is written to a hidden
+temporary file in the same folder, fsync'd, then ``os.replace``d onto its name and the folder
+fsync'd: a reader sees either no file or the whole file, never part of one.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import warnings
+from pathlib import Path
+
+from csrom.campaign import manifest
+from csrom.campaign.tasks import OUTPUT_COLUMNS
+from fe_core.errors import InputError
+
+RESULTS_DIR = "results"
+TMP_PREFIX = ".tmp-"
+#: columns between the Feedstock fields and the output columns
+META_COLUMNS = ("output", "resolution", "key", "code_version", "wall_s", "campaign")
+EXTRA_COLUMNS = ("host", "finished", "detail_json")
+
+
+def feedstock_fields() -> tuple:
+    from dataclasses import fields
+
+    from csrom.feedstock import Feedstock
+
+    return tuple(f.name for f in fields(Feedstock))
+
+
+def output_columns() -> tuple:
+    return OUTPUT_COLUMNS["vcr"] + OUTPUT_COLUMNS["dr"]
+
+
+def result_columns() -> tuple:
+    """Columns of ``load_results`` in order."""
+    return feedstock_fields() + META_COLUMNS + output_columns()
+
+
+def result_path(root: str | Path, output: str, key: str) -> Path:
+    return Path(root) / RESULTS_DIR / output / f"{key}.parquet"
+
+
+def _schema():
+    import pyarrow as pa
+
+    from csrom.feedstock import CATEGORICAL
+
+    cols = []
+    for name in feedstock_fields():
+        cols.append((name, pa.string() if name in CATEGORICAL else pa.float64()))
+    cols += [
+        ("output", pa.string()),
+        ("resolution", pa.int64()),
+        ("key", pa.string()),
+        ("code_version", pa.string()),
+        ("wall_s", pa.float64()),
+        ("campaign", pa.string()),
+    ]
+    cols += [(c, pa.int64() if c == "vcr_runs" else pa.float64()) for c in output_columns()]
+    cols += [(c, pa.string()) for c in EXTRA_COLUMNS]
+    return pa.schema(cols)
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:  # pragma: no cover - platforms without directory fds
+        return
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_result(root: str | Path, task, rec: dict) -> Path:
+    """Write the result file of a finished ``task`` from its worker record, atomically.
+
+    Parameters
+    ----------
+    root : path
+        Store root.
+    task : csrom.campaign.tasks.Task
+    rec : dict
+        ``run_task`` record with ``status == "done"``.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    if rec.get("status") != "done":
+        raise ValueError("only done runs have a result file")
+    row = dict(task.params)
+    row.update(
+        output=task.output,
+        resolution=int(task.fidelity["resolution"]),
+        key=task.key,
+        code_version=task.code_version,
+        wall_s=float(rec["wall_s"]),
+        campaign=task.campaign,
+        host=rec.get("host"),
+        finished=rec.get("finished") or manifest.now_iso(),
+        detail_json=json.dumps(rec.get("detail") or {}, default=str, sort_keys=True),
+    )
+    for c in output_columns():
+        row[c] = (rec["outputs"] or {}).get(c)
+    table = pa.Table.from_pylist([row], schema=_schema())
+    final = result_path(root, task.output, task.key)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = final.with_name(f"{TMP_PREFIX}{task.key}.{os.getpid()}.parquet")
+    with open(tmp, "wb") as fh:
+        pq.write_table(table, fh)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, final)
+    _fsync_dir(final.parent)
+    return final
+
+
+def read_result(path: str | Path) -> dict:
+    """The single row of a result file as a dict."""
+    import pyarrow.parquet as pq
+
+    return pq.read_table(path).to_pylist()[0]
+
+
+def remove_stale_tmp(root: str | Path) -> int:
+    """Delete temporary files left by a killed writer; return how many."""
+    n = 0
+    base = Path(root) / RESULTS_DIR
+    if base.is_dir():
+        for p in base.glob(f"*/{TMP_PREFIX}*"):
+            p.unlink(missing_ok=True)
+            n += 1
+    return n
+
+
+def _empty_frame(columns):
+    import pandas as pd
+
+    return pd.DataFrame({c: pd.Series(dtype=_dtype(c)) for c in columns})
+
+
+def _dtype(column: str) -> str:
+    from csrom.feedstock import CATEGORICAL
+
+    if column in CATEGORICAL or column in ("output", "key", "code_version", "campaign"):
+        return "str"
+    if column in ("status", "error"):
+        return "str"
+    if column == "resolution":
+        return "int64"
+    return "float64"
+
+
+def load_results(root="training_data", output=None, include_failed=False):
+    """Training data of a store: one row per done run (pandas DataFrame).
+
+    Parameters
+    ----------
+    root : path
+        Store root (default ``training_data``, relative to the working directory).
+    output : None | "vcr" | "dr"
+        Only runs of that output (default: all).
+    include_failed : bool
+        Also failed runs (output columns NaN), with two extra columns ``status`` and ``error``.
+        Failed runs are never training data: leave this False for training.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns: every Feedstock field (``Feedstock.to_dict()``; ``velocity_m_s`` NaN for
+        vcr runs), ``output``, ``resolution``, ``key``, ``code_version``, ``wall_s``,
+        ``campaign``, then ``vcr_m_s``, ``vcr_resolution_m_s``, ``vcr_runs`` and ``dr``,
+        ``flattening``, ``height_over_d``, ``splat_width_over_d``, ``crater_depth_over_d``,
+        ``max_peeq``, ``max_temperature_K``, ``rebound_velocity_m_s`` (NaN where not
+        applicable; ``vcr_runs`` is float for that reason). Rows follow the manifest
+        (registration order).
+    """
+    import pandas as pd
+
+    if output is not None and output not in OUTPUT_COLUMNS:
+        raise InputError("load_results", "output", output, "None, 'vcr' or 'dr'")
+    root = Path(root)
+    if not root.is_dir():
+        raise InputError(
+            "load_results", "root", str(root), "an existing training-data folder (manifest.sqlite)"
+        )
+    columns = list(result_columns())
+    if include_failed:
+        columns += ["status", "error"]
+    if not manifest.manifest_path(root).is_file():
+        return _empty_frame(columns)
+    conn = manifest.connect(root, create=False)
+    try:
+        statuses = ("done", "failed") if include_failed else ("done",)
+        where = "status IN ({})".format(",".join("?" * len(statuses)))
+        args: tuple = statuses
+        if output is not None:
+            where += " AND output = ?"
+            args += (output,)
+        rows = manifest.rows(conn, where, args)
+    finally:
+        conn.close()
+    records = []
+    for r in rows:
+        if r["status"] == "done":
+            path = result_path(root, r["output"], r["key"])
+            if not path.is_file():
+                warnings.warn(f"done run {r['key']} has no result file {path}", stacklevel=2)
+                continue
+            rec = read_result(path)
+            if include_failed:
+                rec.update(status="done", error=None)
+        else:
+            rec = json.loads(r["params"])
+            fid = json.loads(r["fidelity"])
+            rec.update(
+                output=r["output"],
+                resolution=int(fid["resolution"]),
+                key=r["key"],
+                code_version=r["code_version"],
+                wall_s=r["wall_s"],
+                campaign=r["campaign"],
+                status="failed",
+                error=r["error"],
+            )
+        records.append({c: rec.get(c) for c in columns})
+    if not records:
+        return _empty_frame(columns)
+    df = pd.DataFrame.from_records(records, columns=columns)
+    for c in columns:
+        dt = _dtype(c)
+        if dt == "float64":
+            df[c] = pd.to_numeric(df[c], errors="coerce").astype("float64")
+        elif dt == "int64":
+            df[c] = df[c].astype("int64")
+    return df

@@ -1,0 +1,101 @@
+"""A training store on disk: the runner lock and crash recovery.
+
+Layout of a store root (default ``training_data/``)::
+
+    manifest.sqlite              one row per run (csrom.campaign.manifest)
+    results/<output>/<key>.parquet   one file per done run (csrom.campaign.results)
+    campaigns/<name>.toml        campaign files; <name>.log.json beside them (csrom.campaign.log)
+    .runner.lock                 held (flock) by the one process that runs FE into the store
+
+Only the process holding the runner lock writes runs, so every ``running`` row found by the
+next holder is a leftover of a killed runner: ``recover`` marks it ``done`` when its result file
+is in place (the run finished, the manifest update was lost) and ``pending`` otherwise (the run
+was interrupted). The kernel releases the lock of a killed process, so SIGKILL needs no clean-up.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from contextlib import contextmanager
+from pathlib import Path
+
+from csrom.campaign import manifest, results
+from fe_core.errors import InputError
+
+LOCK_NAME = ".runner.lock"
+
+
+@contextmanager
+def runner_lock(root: str | Path):
+    """Hold the store's runner lock (exclusive, not waiting); yields the root ``Path``.
+
+    Raises
+    ------
+    InputError
+        When another process is running a campaign into the same store.
+    """
+    import fcntl
+
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    path = root / LOCK_NAME
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            other = os.pread(fd, 200, 0).decode(errors="replace").strip()
+            raise InputError(
+                "campaign store",
+                "root",
+                str(root),
+                f"a store no other campaign runner is using (held by {other or 'another process'})",
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, json.dumps({"pid": os.getpid(), "host": os.uname().nodename}).encode(), 0)
+        yield root
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def recover(root: str | Path, conn) -> dict:
+    """Repair the manifest after a killed runner (call while holding ``runner_lock``).
+
+    * a non-done row whose result file exists becomes ``done`` (times from the file);
+    * a ``running`` row without its file goes back to ``pending``;
+    * a ``done`` row whose file has gone goes back to ``pending``;
+    * temporary files of an interrupted write are deleted.
+
+    Returns
+    -------
+    dict
+        Counts ``marked_done``, ``reset_pending``, ``lost_files``, ``tmp_removed``.
+    """
+    out = {"marked_done": 0, "reset_pending": 0, "lost_files": 0}
+    out["tmp_removed"] = results.remove_stale_tmp(root)
+    reset = []
+    for r in manifest.rows(conn):
+        path = results.result_path(root, r["output"], r["key"])
+        exists = path.is_file()
+        if r["status"] != "done" and exists:
+            rec = results.read_result(path)
+            manifest.mark_finished(
+                conn,
+                r["key"],
+                "done",
+                rec.get("wall_s"),
+                rec.get("host"),
+                None,
+                finished=rec.get("finished"),
+            )
+            out["marked_done"] += 1
+        elif r["status"] == "running":
+            reset.append(r["key"])
+            out["reset_pending"] += 1
+        elif r["status"] == "done" and not exists:
+            reset.append(r["key"])
+            out["lost_files"] += 1
+    if reset:
+        manifest.reset_pending(conn, reset)
+    return out

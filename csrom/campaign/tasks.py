@@ -1,0 +1,86 @@
+"""Campaign tasks: one FE run = (output, Feedstock, fidelity), keyed by ``run_key``.
+
+``campaign_tasks(spec)`` expands a campaign into its tasks in design order; ``Task.payload``
+is the plain-data form sent to a worker (``csrom.campaign.execute.run_task``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from csrom.campaign.keys import run_key
+from csrom.campaign.version import code_version
+
+#: result columns of each output, as ``load_results`` returns them
+OUTPUT_COLUMNS = {
+    "vcr": ("vcr_m_s", "vcr_resolution_m_s", "vcr_runs"),
+    "dr": (
+        "dr",
+        "flattening",
+        "height_over_d",
+        "splat_width_over_d",
+        "crater_depth_over_d",
+        "max_peeq",
+        "max_temperature_K",
+        "rebound_velocity_m_s",
+    ),
+}
+
+
+@dataclass(frozen=True)
+class Task:
+    """One FE run of a campaign.
+
+    Attributes
+    ----------
+    output : "vcr" | "dr"
+    feedstock : csrom.feedstock.Feedstock
+    fidelity : dict
+        ``Fidelity.for_output(output)`` (resolution, optional end time, vcr search settings).
+    campaign : str
+        Name of the campaign that asked for it (not part of the key: a run shared by two
+        campaigns is made once).
+    code_version : str
+    """
+
+    output: str
+    feedstock: object
+    fidelity: dict
+    campaign: str = ""
+    code_version: str = field(default_factory=code_version)
+
+    @property
+    def params(self) -> dict:
+        """Feedstock fields (``Feedstock.to_dict()``)."""
+        return self.feedstock.to_dict()
+
+    @property
+    def key(self) -> str:
+        return run_key(self.output, self.params, self.fidelity, self.code_version)
+
+    def payload(self, hint: float | None = None, numba_threads: int | None = None) -> dict:
+        """Plain data for a worker (picklable without importing numpy or numba)."""
+        return {
+            "key": self.key,
+            "output": self.output,
+            "params": self.params,
+            "fidelity": self.fidelity,
+            "hint": hint,
+            "numba_threads": numba_threads,
+        }
+
+
+def make_tasks(output: str, feedstocks, fidelity, campaign: str) -> list[Task]:
+    """Tasks of ``output`` for the given feedstocks at a ``Fidelity``."""
+    fid = fidelity.for_output(output)
+    return [Task(output, fs, fid, campaign) for fs in feedstocks]
+
+
+def campaign_tasks(spec) -> list[Task]:
+    """All tasks of a ``CampaignSpec`` (outputs in file order, points in design order)."""
+    from csrom.campaign.design import design_feedstocks
+
+    tasks: list[Task] = []
+    for d in spec.outputs:
+        tasks += make_tasks(d.output, design_feedstocks(d, spec.source), spec.fidelity, spec.name)
+    return tasks

@@ -1,0 +1,17 @@
+"""Code version of FE training runs: the package version plus a declared physics version."""
+
+from __future__ import annotations
+
+#: Physics version of the FE results. Bump it whenever a change to fe_core or csrom.impact
+#: changes the numbers a run produces (material data, contact, bonding model, metrics, end
+#: time, meshing, ...): every run key changes with it, so old results are never mixed with new
+#: ones and a campaign re-run recomputes everything. Refactors that keep results bit-identical
+#: (within the solver's run-to-run reproducibility) do not bump it.
+PHYSICS_VERSION = "1"
+
+
+def code_version() -> str:
+    """``"<csrom.__version__>+physics<PHYSICS_VERSION>"``, part of every run key."""
+    from csrom import __version__
+
+    return f"{__version__}+physics{PHYSICS_VERSION}"
