@@ -14,19 +14,35 @@ import sys
 DEFAULT_ROOT = "training_data"
 
 
-def _cmd_run(args: argparse.Namespace) -> int:
-    from csrom.campaign.runner import run_campaign
+def run_command(args: argparse.Namespace) -> str:
+    """The ``csrom campaign run`` command line of parsed ``args`` (for the campaign log)."""
+    parts = ["csrom", "campaign", "run", args.file]
+    if args.root != DEFAULT_ROOT:
+        parts += ["--root", args.root]
+    if args.workers is not None:
+        parts += ["--workers", str(args.workers)]
+    if args.scheduler is not None:
+        parts += ["--scheduler", args.scheduler]
+    parts += [f for f, on in (("--retry-failed", args.retry_failed), ("--json", args.json)) if on]
+    return " ".join(shlex.quote(str(p)) for p in parts)
 
-    command = "csrom campaign run " + " ".join(shlex.quote(a) for a in args.argv_tail)
-    out = run_campaign(
-        args.file,
-        root=args.root,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        progress=not args.quiet,
-        retry_failed=args.retry_failed,
-        command=command,
-    )
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from csrom.campaign.runner import CampaignAborted, run_campaign
+
+    try:
+        out = run_campaign(
+            args.file,
+            root=args.root,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.quiet,
+            retry_failed=args.retry_failed,
+            command=run_command(args),
+        )
+    except CampaignAborted as exc:
+        print(f"csrom: campaign aborted: {exc}", file=sys.stderr)
+        return 4
     if args.json:
         print(json.dumps(out, indent=2, default=str))
     else:
@@ -80,25 +96,18 @@ def register(subparsers) -> argparse.ArgumentParser:
     return cp
 
 
-def _argv_tail(argv: list[str]) -> list[str]:
-    """Arguments after ``run`` (for the command recorded in the campaign log)."""
-    return argv[argv.index("run") + 1 :] if "run" in argv else argv
+def dispatch(args: argparse.Namespace) -> int:
+    """Run a parsed ``campaign`` command; an input error is one line on stderr and exit 2.
 
-
-def dispatch(args: argparse.Namespace, argv: list[str]) -> int:
-    """Run a parsed ``campaign`` command with clear errors (exit 2 input, 4 aborted)."""
-    from csrom.campaign.runner import CampaignAborted
+    (The ``csrom`` main does the same for every command; a backend failure is exit 4.)
+    """
     from fe_core.errors import InputError
 
-    args.argv_tail = _argv_tail(argv)
     try:
         return int(args.func(args))
     except InputError as exc:
         print(f"csrom: error: {exc}", file=sys.stderr)
         return 2
-    except CampaignAborted as exc:
-        print(f"csrom: campaign aborted: {exc}", file=sys.stderr)
-        return 4
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -107,5 +116,4 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="csrom", description="csrom FE campaigns")
     sub = parser.add_subparsers(dest="command", required=True)
     register(sub)
-    args = parser.parse_args(["campaign", *argv])
-    return dispatch(args, argv)
+    return dispatch(parser.parse_args(["campaign", *argv]))

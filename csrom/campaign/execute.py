@@ -126,4 +126,5 @@ def run_task(payload: dict) -> dict:
         rec["error"] = f"{type(exc).__name__}: {exc}"
         rec["detail"] = {"traceback": traceback.format_exc(limit=8)}
     rec["wall_s"] = round(time.perf_counter() - t0, 3)
+    rec["detail"] = {**rec["detail"], "numba_threads": rec.get("numba_threads")}
     return rec

@@ -139,13 +139,13 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _table(src: str, key: str, value, allowed_keys: tuple) -> dict:
+def _table(src: str, key: str, value, allowed_keys: tuple, what: str = "a key") -> dict:
     if not isinstance(value, dict):
-        raise InputError(src, key, value, "a table")
+        raise InputError(src, key or "document", value, "a table")
     for k in value:
         if k not in allowed_keys:
             full = f"{key}.{k}" if key else k
-            raise InputError(src, full, value[k], "a key among " + ", ".join(allowed_keys))
+            raise InputError(src, full, value[k], f"{what} among " + ", ".join(allowed_keys))
     return value
 
 
@@ -182,13 +182,8 @@ def _parse_fidelity(src: str, data) -> Fidelity:
     return Fidelity(res, end, mode, step, start, v_max)
 
 
-def _check_field(src: str, key: str, name: str, value, known: tuple) -> None:
-    if name not in known:
-        raise InputError(src, key, value, "a Feedstock field among " + ", ".join(known))
-
-
 def _parse_fixed(src: str, key: str, data, known: tuple) -> dict:
-    data = _table(src, key, data, known)
+    data = _table(src, key, data, known, "a Feedstock field")
     for name, value in data.items():
         if not (isinstance(value, str) or _is_number(value)):
             raise InputError(src, f"{key}.{name}", value, "a string or a finite number")
@@ -214,7 +209,7 @@ def _parse_output(src: str, output: str, data, base_fixed: dict, known: tuple) -
         raise InputError(
             src, f"{pre}.ranges", rng, "a table of continuous fields, e.g. diameter_um = [10, 80]"
         )
-    rng = _table(src, f"{pre}.ranges", rng, known)
+    rng = _table(src, f"{pre}.ranges", rng, known, "a Feedstock field")
     ranges = []
     for name, bounds in rng.items():
         key = f"{pre}.ranges.{name}"
@@ -226,7 +221,9 @@ def _parse_output(src: str, output: str, data, base_fixed: dict, known: tuple) -
         ranges.append((name, float(bounds[0]), float(bounds[1])))
 
     levels = []
-    for name, values in _table(src, f"{pre}.levels", data.get("levels", {}), known).items():
+    for name, values in _table(
+        src, f"{pre}.levels", data.get("levels", {}), known, "a Feedstock field"
+    ).items():
         key = f"{pre}.levels.{name}"
         ok = isinstance(values, list) and len(values) > 0
         ok = ok and all(isinstance(v, str) or _is_number(v) for v in values)
