@@ -11,6 +11,8 @@ velocity 300-1000 m/s at 473 K). It verifies the GP code against known truths an
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pandas as pd
 from scipy.stats import qmc
@@ -30,6 +32,12 @@ def dr_truth(d_um: np.ndarray, v_m_s: np.ndarray) -> np.ndarray:
     return 1.05 + 1.1 * (v_m_s / 1000.0) ** 2 * (1.0 + 0.04 * np.log(d_um / 40.0))
 
 
+def _sobol(n: int, seed: int) -> np.ndarray:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # n need not be a power of two here
+        return qmc.Sobol(2, scramble=True, seed=seed).random(n)
+
+
 def analytic_results(
     n_vcr: int = 20, n_dr: int = 40, noise_vcr: float = 0.0, noise_dr: float = 0.0, seed: int = 0
 ) -> pd.DataFrame:
@@ -44,13 +52,13 @@ def analytic_results(
     rng = np.random.default_rng(seed)
     base = Feedstock().to_dict()
     rows = []
-    u = qmc.Sobol(2, scramble=True, seed=seed).random(n_vcr)
+    u = _sobol(n_vcr, seed)
     d, t = 10.0 + 70.0 * u[:, 0], 293.0 + 307.0 * u[:, 1]
     vcr = vcr_truth(d, t) + noise_vcr * rng.standard_normal(n_vcr)
     for i in range(n_vcr):
         r = dict(base, diameter_um=d[i], particle_temperature_K=t[i], velocity_m_s=np.nan)
         rows.append(dict(r, output="vcr", vcr_m_s=vcr[i], dr=np.nan))
-    u = qmc.Sobol(2, scramble=True, seed=seed + 1).random(n_dr)
+    u = _sobol(n_dr, seed + 1)
     d, v = 10.0 + 70.0 * u[:, 0], 300.0 + 700.0 * u[:, 1]
     dr = dr_truth(d, v) * np.exp(noise_dr * rng.standard_normal(n_dr))
     for i in range(n_dr):
