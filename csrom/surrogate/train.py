@@ -18,10 +18,13 @@ def load_training_data(root: str = DEFAULT_DATA, output: str | None = None) -> p
     here, lazily)."""
     try:
         from csrom.campaign.store import load_results
-    except ImportError as exc:  # pragma: no cover - the store ships with csrom.campaign
-        raise InputError(
-            "csrom train", "--data", root, f"a campaign store (csrom.campaign unavailable: {exc})"
-        ) from None
+    except ImportError:
+        try:
+            from csrom.campaign.results import load_results
+        except ImportError as exc:  # pragma: no cover - the store ships with csrom.campaign
+            raise InputError(
+                "csrom train", "--data", root, f"a campaign store (csrom.campaign: {exc})"
+            ) from None
     if not Path(root).exists():
         raise InputError("csrom train", "--data", root, "an existing training-data folder")
     return load_results(root=root, output=output)
