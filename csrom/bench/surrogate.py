@@ -92,6 +92,7 @@ def bench_surrogate(
         "models": label,
         "n_training_points": {k: int(v) for k, v in sset.n_points_.items()},
         "categories": {k: len(v) for k, v in sset.models_.items()},
+        "kernels": {k: [str(g.gpr_.kernel_) for g in v.values()] for k, v in sset.models_.items()},
     }
 
 

@@ -4,8 +4,9 @@ The hull test runs in the GP's unit-box coordinates of the active inputs:
 
 * 1 active input: the hull is the box, no extra test;
 * 2 to ``MAX_DELAUNAY_DIMS`` active inputs with more points than dimensions: a Delaunay
-  triangulation of the training points (Qhull, joggled ``QJ`` so that grids and coplanar
-  designs triangulate); a query is outside when ``find_simplex`` < 0 (vectorised);
+  triangulation of the training points (Qhull defaults, which handle grids; joggled ``QJ``
+  only when that fails on a degenerate design, because the joggle is random); a query is
+  outside when ``find_simplex`` < 0 (vectorised);
 * otherwise a leverage test: outside when the query's leverage
   ``1/n + (u - ū)^T (U_c^T U_c)^+ (u - ū)`` exceeds the largest training leverage.
 
@@ -47,9 +48,12 @@ class Hull:
 
     def _triangulation(self):
         if self._tri is None:
-            from scipy.spatial import Delaunay
+            from scipy.spatial import Delaunay, QhullError
 
-            self._tri = Delaunay(self.points, qhull_options="QJ Qbb Qc Qz")
+            try:
+                self._tri = Delaunay(self.points)
+            except QhullError:  # degenerate design: joggled (QJ is random, so only then)
+                self._tri = Delaunay(self.points, qhull_options="QJ QR0 Qbb Qc Qz")
         return self._tri
 
     def outside(self, u: np.ndarray) -> np.ndarray:
@@ -58,7 +62,7 @@ class Hull:
         if self.method.startswith("none"):
             return np.zeros(u.shape[0], dtype=bool)
         if self.method == "delaunay":
-            # the joggle moves points by ~1e-11; a query on a facet counts as inside
+            # a query on a facet (or a joggled vertex) counts as inside
             return self._triangulation().find_simplex(u, tol=1e-8) < 0
         return self._leverage(u) > self._hmax * (1.0 + 1e-9)
 
