@@ -18,16 +18,17 @@ from csrom.campaign.tasks import OUTPUT_COLUMNS
 
 
 def _auto_threads() -> int | None:
-    """Cores per worker thread on a Dask worker (None elsewhere)."""
+    """On a Dask worker: its numba threads (``NUMBA_NUM_THREADS``, default all cores) shared
+    among its task threads; None elsewhere."""
     try:
         from distributed import get_worker
 
         nthreads = int(get_worker().nthreads)
     except (ImportError, ValueError, AttributeError):
         return None
-    from csrom.campaign.workers import numba_threads_per_worker
+    import numba
 
-    return numba_threads_per_worker(nthreads)
+    return max(1, int(numba.config.NUMBA_NUM_THREADS) // max(1, nthreads))
 
 
 def _set_numba_threads(n) -> int | None:

@@ -20,7 +20,8 @@ def campaign_status(spec_or_path, root="training_data") -> dict:
     dict
         ``campaign``, ``root``, ``tasks``, ``done``, ``failed``, ``pending``, ``running``,
         ``by_output`` (the same counts per output), ``wall_s_total`` and ``wall_s_mean``
-        (done runs), ``failed_runs`` (``key``, ``output``, ``feedstock``, ``error``).
+        (done runs), ``failed_runs`` (``key``, ``output``, ``feedstock``, ``error``),
+        ``runner_active`` (a campaign is running into the store now).
     """
     from csrom.campaign.runner import as_spec
     from csrom.campaign.tasks import campaign_tasks
@@ -69,6 +70,9 @@ def campaign_status(spec_or_path, root="training_data") -> dict:
                     "error": r["error"],
                 }
             )
+    from csrom.campaign.store import runner_active
+
+    out["runner_active"] = runner_active(root)
     out["by_output"] = by_output
     out["wall_s_total"] = round(sum(walls), 2)
     out["wall_s_mean"] = round(sum(walls) / len(walls), 2) if walls else None

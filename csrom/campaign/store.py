@@ -59,6 +59,25 @@ def runner_lock(root: str | Path):
         os.close(fd)  # releases the lock
 
 
+def runner_active(root: str | Path) -> bool:
+    """Whether a process holds the store's runner lock now (a campaign is running into it)."""
+    import fcntl
+
+    path = Path(root) / LOCK_NAME
+    if not path.is_file():
+        return False
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return True
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return False
+    finally:
+        os.close(fd)
+
+
 def recover(root: str | Path, conn) -> dict:
     """Repair the manifest after a killed runner (call while holding ``runner_lock``).
 

@@ -10,7 +10,7 @@ import pytest
 from csrom.campaign import execute, manifest, results, runner
 from csrom.campaign.results import load_results, result_path
 from csrom.campaign.spec import spec_from_dict
-from csrom.campaign.store import recover, runner_lock
+from csrom.campaign.store import recover, runner_active, runner_lock
 from csrom.campaign.tasks import campaign_tasks
 from fe_core.errors import InputError
 
@@ -158,11 +158,14 @@ def test_load_results_empty_and_errors(tmp_path):
 
 
 def test_runner_lock_refuses_a_second_runner(tmp_path):
+    assert not runner_active(tmp_path)
     with runner_lock(tmp_path):
+        assert runner_active(tmp_path)
         with pytest.raises(InputError, match="no other campaign runner"):
             with runner_lock(tmp_path):
                 pass
-    with runner_lock(tmp_path):  # released
+    assert not runner_active(tmp_path)  # released
+    with runner_lock(tmp_path):
         pass
 
 
