@@ -33,9 +33,9 @@ def campaign_status(spec_or_path, root="training_data") -> dict:
         conn = manifest.connect(root, create=False)
         try:
             in_design = manifest.statuses(conn, list(tasks))
-            keys = list(in_design) + [
+            keys = set(in_design) | {
                 r["key"] for r in manifest.rows(conn, "campaign = ?", (spec.name,))
-            ]
+            }
             for r in manifest.rows(conn):
                 if r["key"] in keys:
                     rows[r["key"]] = r
