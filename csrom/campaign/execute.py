@@ -15,6 +15,7 @@ import time
 import traceback
 
 from csrom.campaign.tasks import OUTPUT_COLUMNS
+from csrom.campaign.workers import BLAS_VARS
 
 
 def _auto_threads() -> int | None:
@@ -127,5 +128,6 @@ def run_task(payload: dict) -> dict:
         rec["error"] = f"{type(exc).__name__}: {exc}"
         rec["detail"] = {"traceback": traceback.format_exc(limit=8)}
     rec["wall_s"] = round(time.perf_counter() - t0, 3)
-    rec["detail"] = {**rec["detail"], "numba_threads": rec.get("numba_threads")}
+    env = {v: os.environ.get(v) for v in ("NUMBA_NUM_THREADS", *BLAS_VARS)}
+    rec["detail"] = {**rec["detail"], "numba_threads": rec.get("numba_threads"), "thread_env": env}
     return rec

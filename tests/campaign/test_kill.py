@@ -103,6 +103,11 @@ def test_sigkill_then_resume(tmp_path):
 
         detail = json.loads(read_result(result_path(root, "dr", k))["detail_json"])
         assert detail["numba_threads"] == numba_threads_per_worker(1)
+        env = detail["thread_env"]  # set by the pool initializer before numba loaded
+        assert env["NUMBA_NUM_THREADS"] == str(numba_threads_per_worker(1))
+        assert (
+            env["OMP_NUM_THREADS"] == env["OPENBLAS_NUM_THREADS"] == env["MKL_NUM_THREADS"] == "1"
+        )
     log = json.loads((root / "campaigns" / "tiny.log.json").read_text())
     assert [e["status"] for e in log] == ["running", "finished"]  # the killed one stays open
     assert log[1]["counts"] == {"done": 3, "failed": 0, "pending": 0}
