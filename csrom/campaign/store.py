@@ -21,6 +21,9 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from csrom.campaign import manifest, results
+from csrom.campaign.results import load_results
+
+__all__ = ["load_results", "recover", "runner_active", "runner_lock"]
 from fe_core.errors import InputError
 
 LOCK_NAME = ".runner.lock"
