@@ -1,0 +1,25 @@
+"""Accuracy vs cost: the csrom accuracy-cost table and error against wall time."""
+
+import streamlit as st
+
+from csrom.dashboard import accuracy, config
+
+st.set_page_config(page_title="csrom: accuracy vs cost", page_icon="⏱️", layout="wide")
+st.title("Accuracy vs cost")
+path = config.accuracy_cost_path()
+data, msg = accuracy.load(path)
+if msg:
+    st.info(msg)
+    st.stop()
+
+st.caption(
+    f"{path}: {data.get('diameter_m', 0) * 1e6:g} um particle at "
+    f"{data.get('particle_temperature_K', '?')} K, DR at {data.get('dr_velocity_m_s', '?')} m/s; "
+    f"errors are differences from the finest level ({data.get('finest_resolution', '?')})."
+)
+st.dataframe(accuracy.table(data), hide_index=True)
+long = accuracy.error_vs_time(data)
+if long.empty:
+    st.info("The file has no wall times and errors to plot.")
+else:
+    st.altair_chart(accuracy.chart(long))

@@ -1,0 +1,230 @@
+"""Worker of one dashboard FE job: ``python -m csrom.dashboard.fe_job <job folder>``.
+
+1. waits for the machine's FE queue lock (one app FE job at a time);
+2. runs each requested output into the training store with ``csrom.campaign.add_points``
+   (in this process: same store, lock, keys, log and failure handling as a campaign), at the
+   training fidelity of that output's model card and the fidelity settings of the campaign the
+   card names (``<data>/campaigns/<name>.toml``), under the campaign name ``dashboard``;
+   while a campaign runner holds the store, it waits and says so;
+3. refits the surrogates on the whole store (``csrom.surrogate.train.train``) into the model
+   folder: the app's ``st.cache_resource`` is keyed on the model file, so every page sees the
+   new models at its next run;
+4. writes ``result.json``: FE values, the surrogate answer before the run, the PEEQ
+   cross-sections written by the FE runs (``section_peeq.png``, one folder per velocity).
+
+Progress: ``csrom.api.simulate`` is wrapped in this process so that every FE analysis reports
+``(analysis, t / t_end)`` into ``status.json`` and writes its ``out_dir`` into the job folder.
+``$CSROM_DASHBOARD_FE_HOOK=module:function`` calls that function (no arguments) before the
+runs: a test hook to replace the FE by a stand-in.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import fcntl
+import importlib
+import os
+import sys
+import time
+import traceback
+from pathlib import Path
+
+from csrom.dashboard.jobs import QUEUE_LOCK, RESULT_FILE, STATUS_FILE, read_json, write_json
+
+APP_CAMPAIGN = "dashboard"
+DEFAULT_RESOLUTION = 8
+STORE_WAIT_S = 20.0
+STORE_WAIT_MAX_S = 6 * 3600.0
+_DEFAULT_SPEC = {
+    "name": APP_CAMPAIGN,
+    "description": "FE runs requested from the dashboard",
+    "fidelity": {"resolution": DEFAULT_RESOLUTION},
+    "outputs": {
+        "dr": {"method": "sobol", "n": 1, "seed": 0, "ranges": {"velocity_m_s": [300, 1000]}}
+    },
+}
+
+
+class Reporter:
+    """Writes ``status.json`` (throttled for progress updates)."""
+
+    def __init__(self, folder: Path, every_s: float = 0.5):
+        self.path = folder / STATUS_FILE
+        self.every_s = every_s
+        self.state: dict = {"state": "queued", "started": time.time()}
+        self._last = 0.0
+
+    def update(self, force: bool = True, **changes) -> None:
+        self.state.update(changes)
+        now = time.time()
+        if force or now - self._last >= self.every_s:
+            self.state["updated"] = now
+            write_json(self.path, self.state)
+            self._last = now
+
+
+def training_resolution(models_dir: Path, output: str) -> tuple[int | None, list[str]]:
+    """Resolution and campaigns of ``output``'s model card (None, [] without a card)."""
+    card = read_json(Path(models_dir) / f"card_{output}.json") or {}
+    return card.get("resolution"), list(card.get("campaigns") or [])
+
+
+def app_spec(data_root: Path, models_dir: Path, output: str):
+    """Campaign spec of an app run of ``output``: the fidelity of the card's campaign (or of
+    the first campaign file in the store, or the default), at the card's resolution, named
+    ``dashboard``."""
+    from csrom.campaign.spec import load_spec, spec_from_dict
+
+    res, names = training_resolution(models_dir, output)
+    folder = Path(data_root) / "campaigns"
+    files = [folder / f"{n}.toml" for n in names if (folder / f"{n}.toml").is_file()]
+    files += sorted(folder.glob("*.toml")) if folder.is_dir() else []
+    base = load_spec(files[0]) if files else spec_from_dict(_DEFAULT_SPEC)
+    fid = base.fidelity
+    if res is not None:
+        fid = dataclasses.replace(fid, resolution=int(res))
+    return dataclasses.replace(base, name=APP_CAMPAIGN, fidelity=fid)
+
+
+def _wrap_simulate(folder: Path, rep: Reporter, sections: list, query: dict) -> None:
+    """Make ``csrom.api.simulate`` report progress and write its pictures into ``folder``."""
+    import csrom.api as api
+    from csrom.impact import bonding
+
+    original = bonding.simulate
+
+    def simulate(scene, bonding=True, params=None, out_dir=None, progress=None):
+        n = len(sections)
+        sub = folder / f"fe_{n:02d}_v{scene.velocity:.0f}"
+
+        def prog(name, t, te, c):
+            rep.update(force=False, analysis=name, velocity_m_s=scene.velocity, fraction=t / te)
+            if progress is not None:
+                progress(name, t, te, c)
+
+        out = original(scene, bonding=bonding, params=params, out_dir=sub, progress=prog)
+        fs = dict(query, velocity_m_s=float(scene.velocity))
+        sections.append(
+            {
+                "png": str(sub / "section_peeq.png"),
+                "feedstock": fs,
+                "bonded": out.get("bonded"),
+                "dr": out.get("dr"),
+                "resolution": scene.resolution,
+            }
+        )
+        return out
+
+    api.simulate = simulate
+
+
+def _add_point(spec, query: dict, output: str, root: Path, rep: Reporter) -> dict:
+    from csrom.campaign.runner import add_points
+    from fe_core.errors import InputError
+
+    fs = dict(query)
+    if output == "vcr":
+        fs["velocity_m_s"] = None
+    waited = 0.0
+    while True:
+        try:
+            return add_points(spec, [fs], output, root=root, workers=0, progress=False)
+        except InputError as exc:
+            if "no other campaign runner" not in str(exc.allowed) or waited > STORE_WAIT_MAX_S:
+                raise
+        rep.update(
+            state="queued",
+            message="waiting for the training store: a campaign is running into it",
+        )
+        time.sleep(STORE_WAIT_S)
+        waited += STORE_WAIT_S
+
+
+def _fe_values(root: Path, keys: list[str]) -> list[dict]:
+    from csrom.campaign.results import load_results
+
+    df = load_results(root, include_failed=True)
+    rows = df[df["key"].isin(keys)]
+    cols = ["key", "output", "status", "error", "vcr_m_s", "dr", "resolution", "wall_s"]
+    return [
+        {c: (None if v != v else v) for c, v in r.items()}  # NaN -> None
+        for r in rows[cols].to_dict("records")
+    ]
+
+
+def _refit(root: Path, models_dir: Path) -> dict:
+    from csrom.campaign.results import load_results
+    from csrom.surrogate.train import train
+    from fe_core.errors import InputError
+
+    try:
+        sset, _ = train(load_results(root), models_dir)
+    except InputError as exc:
+        return {"retrained": False, "train_error": str(exc)}
+    return {"retrained": True, "train_error": None, "n_points": dict(sset.n_points_)}
+
+
+def run_job(folder: Path) -> int:
+    """Run the job of ``folder`` (see the module docstring); returns the exit code."""
+    folder = Path(folder)
+    job = read_json(folder / "job.json")
+    rep = Reporter(folder)
+    if job is None:
+        rep.update(state="failed", message="no job.json in the job folder")
+        return 2
+    rep.update(state="queued", message="waiting for the FE queue (one app FE job at a time)")
+    root, models_dir = Path(job["data_root"]), Path(job["models_dir"])
+    lock_path = folder.parent / QUEUE_LOCK
+    fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        sections: list = []
+        hook = os.environ.get("CSROM_DASHBOARD_FE_HOOK")
+        if hook:
+            mod, _, fn = hook.partition(":")
+            getattr(importlib.import_module(mod), fn)()
+        _wrap_simulate(folder, rep, sections, job["query"])
+        keys = []
+        for i, out in enumerate(job["outputs"]):
+            stage = {"vcr": "critical-velocity search", "dr": "deformation run"}[out]
+            rep.update(
+                state="running",
+                stage=stage,
+                step=f"{i + 1}/{len(job['outputs'])}",
+                message=f"{stage} ({i + 1}/{len(job['outputs'])})",
+                analysis=None,
+                fraction=0.0,
+            )
+            spec = app_spec(root, models_dir, out)
+            summary = _add_point(spec, job["query"], out, root, rep)
+            keys += summary["keys"]
+        fe = _fe_values(root, keys)
+        rep.update(state="refitting", message="refitting the surrogates on the store", fraction=1.0)
+        refit = _refit(root, models_dir)
+        result = {"fe": fe, "old_answer": job.get("old_answer"), "sections": sections, **refit}
+        write_json(folder / RESULT_FILE, result)
+        failed = [r for r in fe if r["status"] != "done"]
+        msg = (
+            "finished" if not failed else "FE failed: " + "; ".join(str(r["error"]) for r in failed)
+        )
+        rep.update(state="done", message=msg, finished=time.time())
+        return 0
+    except Exception as exc:
+        traceback.print_exc()
+        rep.update(state="failed", message=f"{type(exc).__name__}: {exc}")
+        return 1
+    finally:
+        os.close(fd)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: ``python -m csrom.dashboard.fe_job FOLDER``."""
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 1:
+        print("usage: python -m csrom.dashboard.fe_job JOB_FOLDER", file=sys.stderr)
+        return 2
+    return run_job(Path(argv[0]))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,176 @@
+"""The query form: defaults, labels, parsing and validation; answers and the trust badge as text.
+
+The form gives plain numbers and names; ``parse_form`` turns them into a Feedstock query dict
+validated by the schema (``csrom.feedstock.Feedstock``), or the schema's message in words a
+user reads (``Diameter (um): -1 is not allowed: a number in (0, 500] um``), never a traceback.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+from csrom.feedstock import DEFAULT_ASPECT_RATIO, MORPHOLOGIES, Feedstock
+from fe_core.errors import InputError
+from fe_core.materials.library import material_names
+
+#: form fields -> label with units (also used to put field names into plain words)
+LABELS = {
+    "particle_material": "Particle material",
+    "substrate_material": "Substrate material",
+    "diameter_um": "Diameter (um)",
+    "morphology": "Morphology",
+    "aspect_ratio": "Aspect ratio (long / short axis)",
+    "orientation_deg": "Orientation of the long axis (deg from the impact direction)",
+    "oxide_thickness_um": "Oxide shell thickness (um)",
+    "impact_angle_deg": "Impact angle (deg, 90 = normal)",
+    "particle_temperature_K": "Particle temperature (K)",
+    "substrate_temperature_K": "Substrate temperature (K)",
+    "velocity_m_s": "Impact velocity (m/s)",
+}
+#: short names of the fields in reasons
+WORDS = {
+    "diameter_um": "diameter",
+    "aspect_ratio": "aspect ratio",
+    "orientation_deg": "orientation",
+    "oxide_thickness_um": "oxide thickness",
+    "impact_angle_deg": "impact angle",
+    "particle_temperature_K": "particle temperature",
+    "substrate_temperature_K": "substrate temperature",
+    "velocity_m_s": "impact velocity",
+}
+
+#: defaults of the form: a 25 um pure-Al sphere on pure Al, normal impact at 650 m/s, the
+#: particle preheated to 473 K (the temperature of the shipped DR design, so both surrogates
+#: answer), the substrate at 293 K
+DEFAULTS = {
+    "particle_material": "pure_aluminium",
+    "substrate_material": "pure_aluminium",
+    "diameter_um": 25.0,
+    "morphology": "sphere",
+    "aspect_ratio": DEFAULT_ASPECT_RATIO,
+    "orientation_deg": 0.0,
+    "oxide_thickness_um": 0.0,
+    "impact_angle_deg": 90.0,
+    "particle_temperature_K": 473.0,
+    "substrate_temperature_K": 293.0,
+    "velocity_m_s": 650.0,
+}
+
+
+def materials() -> tuple[str, ...]:
+    """fe_core material names (the choices of both material selects)."""
+    return tuple(material_names())
+
+
+def morphologies() -> tuple[str, ...]:
+    """Morphologies of the schema (fe_core simulates spheres only today)."""
+    return MORPHOLOGIES
+
+
+def error_text(exc: InputError) -> str:
+    """An ``InputError`` in the form's words: ``Diameter (um): -1 is not allowed: ...``."""
+    label = LABELS.get(exc.field, exc.field)
+    value = exc.value
+    if isinstance(value, float):
+        value = f"{value:g}"
+    return f"{label}: {value} is not allowed: {exc.allowed}"
+
+
+def parse_form(form: dict) -> tuple[dict | None, str | None]:
+    """Validate the form values into a Feedstock query dict.
+
+    Fields the morphology hides are not taken from the form: the aspect ratio only for an
+    ellipsoid (1 otherwise), the orientation only for a non-sphere (0 for a sphere).
+
+    Parameters
+    ----------
+    form : dict
+        Field -> value, as the widgets give them (``DEFAULTS`` for missing ones).
+
+    Returns
+    -------
+    query : dict or None
+        ``Feedstock.to_dict()`` of the valid query.
+    error : str or None
+        The validation message (``error_text``) when the form is not valid.
+    """
+    data = {**DEFAULTS, **{k: v for k, v in form.items() if k in DEFAULTS}}
+    morph = str(data["morphology"]).strip().lower()
+    if morph != "ellipsoid":
+        data["aspect_ratio"] = 1.0
+    if morph == "sphere":
+        data["orientation_deg"] = 0.0
+    for k, v in data.items():
+        if isinstance(v, int) and not isinstance(v, bool):
+            data[k] = float(v)
+    try:
+        return Feedstock.from_dict(data).to_dict(), None
+    except InputError as exc:
+        return None, error_text(exc)
+
+
+def plain_reason(text: str) -> str:
+    """A trust reason in plain words: field names become words, material names lose ``_``."""
+    for field, word in WORDS.items():
+        text = re.sub(rf"\b{field} = ", f"{word} ", text)
+        text = re.sub(rf"\b{field}\b", word, text)
+    for name in materials():
+        text = text.replace(name, name.replace("_", " "))
+    return text
+
+
+def _num(v, fmt: str) -> str:
+    return "no prediction" if v is None or (isinstance(v, float) and math.isnan(v)) else fmt % v
+
+
+def answer_text(ans: dict) -> dict:
+    """The numbers of a ``predict_one`` answer as display strings.
+
+    Returns
+    -------
+    dict
+        ``vcr``, ``vcr_interval``, ``p_bond``, ``v_over_vcr``, ``dr``, ``dr_interval``
+        (``"no prediction"`` where the surrogate gives none, ``""`` for a missing interval).
+    """
+
+    def interval(lo, hi, fmt):
+        if lo is None or hi is None:
+            return ""
+        return f"95 %: {fmt % lo} to {fmt % hi}"
+
+    return {
+        "vcr": _num(ans.get("vcr_m_s"), "%.0f m/s"),
+        "vcr_interval": interval(ans.get("vcr_lo_m_s"), ans.get("vcr_hi_m_s"), "%.0f"),
+        "p_bond": _num(ans.get("p_bond"), "%.2f"),
+        "v_over_vcr": _num(ans.get("v_over_vcr"), "%.2f"),
+        "dr": _num(ans.get("dr"), "%.2f"),
+        "dr_interval": interval(ans.get("dr_lo"), ans.get("dr_hi"), "%.2f"),
+    }
+
+
+def badge(ans: dict) -> dict:
+    """The trust badge of an answer.
+
+    Returns
+    -------
+    dict
+        ``kind`` ("surrogate" | "fe"), ``title``, ``reasons`` (plain words), ``commands``
+        (the FE commands that would settle it), ``fe_supported``.
+    """
+    if not ans.get("needs_fe"):
+        return {
+            "kind": "surrogate",
+            "title": "Surrogate answer: inside the trained domain, uncertainty within tolerance",
+            "reasons": [],
+            "commands": [],
+            "fe_supported": True,
+        }
+    scene = ans.get("fe_scene") or {}
+    return {
+        "kind": "fe",
+        "title": "FE run needed: the surrogate answer is not good enough here",
+        "reasons": [plain_reason(r) for r in ans.get("reasons", [])],
+        "commands": list(scene.get("commands", [])),
+        "fe_supported": bool(scene.get("fe_supported", True)),
+    }
