@@ -15,7 +15,8 @@
 Progress: ``csrom.api.simulate`` is wrapped in this process so that every FE analysis reports
 ``(analysis, t / t_end)`` into ``status.json`` and writes its ``out_dir`` into the job folder.
 ``$CSROM_DASHBOARD_FE_HOOK=module:function`` calls that function (no arguments) before the
-runs: a test hook to replace the FE by a stand-in.
+runs: a test hook to replace the FE by a stand-in. ``$CSROM_DASHBOARD_REFIT_RESTARTS`` sets the
+optimiser restarts of the refit (default 3, as ``csrom train``; 0 is faster).
 """
 
 from __future__ import annotations
@@ -157,8 +158,9 @@ def _refit(root: Path, models_dir: Path) -> dict:
     from csrom.surrogate.train import train
     from fe_core.errors import InputError
 
+    restarts = int(os.environ.get("CSROM_DASHBOARD_REFIT_RESTARTS", "3"))
     try:
-        sset, _ = train(load_results(root), models_dir)
+        sset, _ = train(load_results(root), models_dir, n_restarts_optimizer=restarts)
     except InputError as exc:
         return {"retrained": False, "train_error": str(exc)}
     return {"retrained": True, "train_error": None, "n_points": dict(sset.n_points_)}

@@ -1,0 +1,114 @@
+"""Fixtures of the dashboard tests: a temporary training store and models (stand-in FE).
+
+The store is made by the real campaign code (``add_points``) with the FE replaced by the
+analytic closed forms of ``csrom.surrogate.analytic`` (test data, never training data), then
+``csrom.surrogate.train.train`` fits and validates the surrogates into ``<store>/models``.
+"""
+
+from __future__ import annotations
+
+import shutil
+import warnings
+
+import numpy as np
+import pytest
+
+from csrom.surrogate.analytic import _sobol, dr_truth, vcr_truth
+
+ENV = ("CSROM_DATA", "CSROM_MODELS", "CSROM_APP_RUNS", "CSROM_ACCURACY_COST")
+
+
+def _fake_vcr(scene, fidelity, hint):
+    v = float(vcr_truth(np.array(scene.diameter * 1e6), np.array(scene.particle_temperature)))
+    return {"vcr_m_s": v, "vcr_resolution_m_s": 25.0, "vcr_runs": 4}, {}, None
+
+
+def _fake_dr(scene):
+    from csrom.campaign.tasks import OUTPUT_COLUMNS
+
+    out = {c: 0.0 for c in OUTPUT_COLUMNS["dr"]}
+    out["dr"] = float(dr_truth(np.array(scene.diameter * 1e6), np.array(scene.velocity)))
+    return out, {}, None
+
+
+def build_store(root, n_vcr: int = 12, n_dr: int = 16) -> None:
+    """A store of stand-in runs at resolution 8 (campaign ``test``) and its trained models."""
+    from csrom.campaign import execute
+    from csrom.campaign.results import load_results
+    from csrom.campaign.runner import add_points
+    from csrom.campaign.spec import spec_from_dict
+    from csrom.surrogate.train import train
+
+    spec = spec_from_dict(
+        {
+            "name": "test",
+            "fidelity": {"resolution": 8},
+            "outputs": {
+                "dr": {
+                    "method": "sobol",
+                    "n": 1,
+                    "seed": 0,
+                    "ranges": {"velocity_m_s": [300, 1000]},
+                }
+            },
+        }
+    )
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(execute, "_run_vcr", _fake_vcr)
+        mp.setattr(execute, "_run_dr", _fake_dr)
+        u = _sobol(n_vcr, 1)
+        pts = [{"diameter_um": 10 + 70 * a, "particle_temperature_K": 293 + 307 * b} for a, b in u]
+        add_points(spec, pts, "vcr", root=root, workers=0, progress=False)
+        u = _sobol(n_dr, 2)
+        pts = [
+            {
+                "diameter_um": 10 + 70 * a,
+                "particle_temperature_K": 473.0,
+                "velocity_m_s": 300 + 700 * b,
+            }
+            for a, b in u
+        ]
+        add_points(spec, pts, "dr", root=root, workers=0, progress=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        train(load_results(root), root / "models", n_restarts_optimizer=0)
+
+
+@pytest.fixture(scope="session")
+def store_template(tmp_path_factory):
+    root = tmp_path_factory.mktemp("store") / "data"
+    build_store(root)
+    return root
+
+
+@pytest.fixture
+def clean_env(monkeypatch, tmp_path):
+    """No dashboard variables from the outside; job folders under ``tmp_path``."""
+    for k in ENV:
+        monkeypatch.delenv(k, raising=False)
+    monkeypatch.setenv("CSROM_APP_RUNS", str(tmp_path / "app_runs"))
+    monkeypatch.setenv("CSROM_ACCURACY_COST", str(tmp_path / "accuracy_cost.json"))
+    return monkeypatch
+
+
+@pytest.fixture
+def shared_store(store_template, clean_env):
+    """The session's store (read only) as ``$CSROM_DATA``."""
+    clean_env.setenv("CSROM_DATA", str(store_template))
+    return store_template
+
+
+@pytest.fixture
+def own_store(store_template, clean_env, tmp_path):
+    """A private copy of the store (tests that add runs and refit)."""
+    root = tmp_path / "data"
+    shutil.copytree(store_template, root)
+    clean_env.setenv("CSROM_DATA", str(root))
+    return root
+
+
+@pytest.fixture
+def empty_store(clean_env, tmp_path):
+    """No store, no models."""
+    clean_env.setenv("CSROM_DATA", str(tmp_path / "nothing"))
+    return tmp_path / "nothing"
