@@ -126,7 +126,7 @@ def test_run_fe_page_runs_job_stores_and_refits(own_store, clean_env):
     df = load_results(own_store, output="dr")
     assert (df["campaign"] == "dashboard").sum() == 1
     home = set_number(page("home"), "diameter_um", 90.0)
-    assert home.get("imgs")
+    assert home.get("image")
     assert not any("Cross-sections are kept" in i.value for i in home.info)
 
 
