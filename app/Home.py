@@ -9,7 +9,9 @@ from csrom.dashboard.jobs import nearest_section
 from csrom.dashboard.models import answer
 from csrom.dashboard.query import answer_text
 
-st.set_page_config(page_title="csrom: feedstock query", page_icon="🎯", layout="wide")
+st.set_page_config(
+    page_title="csrom: feedstock query", page_icon=":material/target:", layout="wide"
+)
 st.title("Feedstock query")
 st.caption("Will this powder bond at this velocity, and how flat will the splats be?")
 
@@ -36,7 +38,9 @@ c4.metric("Deformation ratio DR", txt["dr"])
 c4.caption(txt["dr_interval"])
 ui.trust_badge(ans)
 st.caption(f"answered in {ms:.0f} ms from the surrogates in {config.models_dir()}")
-st.page_link("pages/1_Run_FE_now.py", label="Run FE now for this query", icon="⚙️")
+st.page_link(
+    "pages/1_Run_FE_now.py", label="Run FE now for this query", icon=":material/play_circle:"
+)
 
 results, _ = ui.store()
 left, right = st.columns(2)
@@ -45,12 +49,19 @@ with left:
     curve = plots.vcr_vs_diameter(q, sset)
     pts = plots.training_points(results, q, "vcr")
     st.altair_chart(
-        plots.band_chart(curve, pts, "diameter (um)", "Vcr (m/s)", q["diameter_um"]),
+        plots.band_chart(
+            curve,
+            pts,
+            "diameter (um)",
+            "Vcr (m/s)",
+            q["diameter_um"],
+            color_by="particle_temperature_K",
+        ),
         width="stretch",
     )
     st.caption(
         "line: surrogate median, band: 95 % interval, dots: FE runs of this material "
-        "pair (all temperatures), red: this query"
+        "pair coloured by particle temperature (the curve is at the query's), red: this query"
     )
 with right:
     st.subheader("DR against velocity")
@@ -58,11 +69,17 @@ with right:
     pts = plots.training_points(results, q, "dr")
     st.altair_chart(
         plots.band_chart(
-            curve, pts, "impact velocity (m/s)", "DR (-)", q["velocity_m_s"], color="#ff7f0e"
+            curve,
+            pts,
+            "impact velocity (m/s)",
+            "DR (-)",
+            q["velocity_m_s"],
+            color="#ff7f0e",
+            color_by="diameter_um",
         ),
         width="stretch",
     )
-    st.caption("dots: FE deformation runs of this material pair (all diameters)")
+    st.caption("dots: FE deformation runs of this material pair, coloured by diameter")
 left, right = st.columns(2)
 with left:
     st.subheader("Deposition window")

@@ -9,7 +9,9 @@ from csrom.dashboard.models import answer
 from csrom.dashboard.runs import comparison, fe_support, job_rows
 from csrom.feedstock import Feedstock
 
-st.set_page_config(page_title="csrom: run FE now", page_icon="⚙️", layout="wide")
+st.set_page_config(
+    page_title="csrom: run FE now", page_icon=":material/play_circle:", layout="wide"
+)
 st.title("Run FE now")
 st.caption(
     "Runs the query with fe_core in the background (this page stays usable), adds the "

@@ -5,7 +5,7 @@ import streamlit as st
 from csrom.dashboard import config, ui
 from csrom.dashboard.data import counts, filter_frame, range_of, to_csv
 
-st.set_page_config(page_title="csrom: training data", page_icon="📋", layout="wide")
+st.set_page_config(page_title="csrom: training data", page_icon=":material/table:", layout="wide")
 st.title("Training data")
 st.caption(f"FE runs of the training store {config.data_root()}")
 

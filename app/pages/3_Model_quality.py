@@ -4,7 +4,9 @@ import streamlit as st
 
 from csrom.dashboard import config, quality, ui
 
-st.set_page_config(page_title="csrom: model quality", page_icon="📈", layout="wide")
+st.set_page_config(
+    page_title="csrom: model quality", page_icon=":material/monitoring:", layout="wide"
+)
 st.title("Model quality")
 folder = config.models_dir()
 cards = quality.cards(folder)

@@ -4,7 +4,9 @@ import streamlit as st
 
 from csrom.dashboard import accuracy, config
 
-st.set_page_config(page_title="csrom: accuracy vs cost", page_icon="⏱️", layout="wide")
+st.set_page_config(
+    page_title="csrom: accuracy vs cost", page_icon=":material/timer:", layout="wide"
+)
 st.title("Accuracy vs cost")
 path = config.accuracy_cost_path()
 data, msg = accuracy.load(path)

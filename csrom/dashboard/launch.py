@@ -40,6 +40,8 @@ def command(port: int = 8501, headless: bool | None = None, address: str | None 
         "false",
         "--global.developmentMode",
         "false",
+        "--client.toolbarMode",
+        "minimal",
     ]
     if address:
         cmd += ["--server.address", address]

@@ -107,8 +107,12 @@ def band_chart(
     y_title: str,
     x_now: float | None,
     color: str = "#1f77b4",
+    color_by: str | None = None,
 ):
-    """Altair chart: 95 % band, median line, FE points and a rule at the query's ``x``."""
+    """Altair chart: 95 % band, median line, FE points and a rule at the query's ``x``.
+
+    ``color_by``: a column of ``points`` that colours them (the input the curve holds fixed).
+    """
     import altair as alt
 
     x = alt.X("x:Q", title=x_title, scale=alt.Scale(zero=False))
@@ -122,11 +126,12 @@ def band_chart(
     layers = [band, line]
     if not points.empty:
         tips = [c for c in ("diameter_um", "velocity_m_s", "particle_temperature_K") if c in points]
-        layers.append(
-            alt.Chart(points)
-            .mark_circle(size=45, color="black")
-            .encode(x="x:Q", y="y:Q", tooltip=[*tips, "y"])
-        )
+        enc = {"x": "x:Q", "y": "y:Q", "tooltip": [*tips, "y"]}
+        if color_by in points:
+            enc["color"] = alt.Color(
+                f"{color_by}:Q", scale=alt.Scale(scheme="viridis"), title=color_by
+            )
+        layers.append(alt.Chart(points).mark_circle(size=50, opacity=0.9).encode(**enc))
     if x_now is not None:
         layers.append(
             alt.Chart(pd.DataFrame({"x": [x_now]}))

@@ -113,9 +113,9 @@ def trust_badge(ans: dict) -> None:
     """The trust badge: green "Surrogate answer" or orange "FE run needed" with reasons."""
     b = query.badge(ans)
     if b["kind"] == "surrogate":
-        st.success(b["title"], icon="✅")
+        st.success(b["title"], icon=":material/check_circle:")
         return
     lines = "\n".join(f"- {r}" for r in b["reasons"])
-    st.warning(f"**{b['title']}**\n\n{lines}", icon="⚠️")
+    st.warning(f"**{b['title']}**\n\n{lines}", icon=":material/warning:")
     if not b["fe_supported"]:
         st.caption("fe_core cannot simulate this feedstock yet, so no FE run can settle it.")
