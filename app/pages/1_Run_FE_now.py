@@ -4,6 +4,7 @@ import pandas as pd
 import streamlit as st
 
 from csrom.dashboard import config, jobs, ui
+from csrom.dashboard.data import store_busy
 from csrom.dashboard.fe_job import training_resolution
 from csrom.dashboard.models import answer
 from csrom.dashboard.runs import comparison, fe_support, job_rows
@@ -53,6 +54,8 @@ st.caption(
     + ", ".join(f"{o}: {r if r else 'campaign default'}" for o, r in res.items())
     + " elements per particle radius)."
 )
+if store_busy(config.data_root()):
+    st.info("A campaign is running into the training store: a new FE job waits until it ends.")
 busy = jobs.active_jobs(runs_dir)
 if busy:
     st.info(f"{len(busy)} FE job(s) queued or running on this machine: a new job waits its turn.")

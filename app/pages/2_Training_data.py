@@ -3,12 +3,14 @@
 import streamlit as st
 
 from csrom.dashboard import config, ui
-from csrom.dashboard.data import counts, filter_frame, range_of, to_csv
+from csrom.dashboard.data import counts, filter_frame, range_of, store_busy, to_csv
 
 st.set_page_config(page_title="csrom: training data", page_icon=":material/table:", layout="wide")
 st.title("Training data")
 st.caption(f"FE runs of the training store {config.data_root()}")
 
+if store_busy(config.data_root()):
+    st.info("A campaign is running into this store now: new runs appear as they finish.")
 df, msg = ui.store()
 if msg:
     st.info(msg)

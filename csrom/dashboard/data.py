@@ -55,6 +55,13 @@ def load_store(root: str | Path, include_failed: bool = True) -> tuple[pd.DataFr
     return df[front + [c for c in df.columns if c not in front]], None
 
 
+def store_busy(root: str | Path) -> bool:
+    """Whether a campaign runner holds the store now (runs are being added)."""
+    from csrom.campaign.store import runner_active
+
+    return Path(root).is_dir() and runner_active(root)
+
+
 def filter_frame(
     df: pd.DataFrame,
     outputs: list[str] | None = None,
