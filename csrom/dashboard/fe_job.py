@@ -201,8 +201,11 @@ def run_job(folder: Path) -> int:
             summary = _add_point(spec, job["query"], out, root, rep)
             keys += summary["keys"]
         fe = _fe_values(root, keys)
-        rep.update(state="refitting", message="refitting the surrogates on the store", fraction=1.0)
-        refit = _refit(root, models_dir)
+        if any(r["status"] == "done" for r in fe):
+            rep.update(state="refitting", message="refitting the surrogates on the store")
+            refit = _refit(root, models_dir)
+        else:  # nothing new to learn from
+            refit = {"retrained": False, "train_error": None}
         result = {"fe": fe, "old_answer": job.get("old_answer"), "sections": sections, **refit}
         write_json(folder / RESULT_FILE, result)
         failed = [r for r in fe if r["status"] != "done"]
