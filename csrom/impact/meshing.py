@@ -3,9 +3,10 @@
 The substrate is the [CSF] section 4 layout: a cube of edge ``6 D`` (top face z = 0), a central
 region ``2.5 D`` wide under the impact point meshed at the particle's element size, graded
 geometrically (ratio <= 1.2) to about ``D / 4`` outside, cut by the model's symmetry planes.
-It is a structured tensor-product grid, so there are no hanging nodes; the price is elongated
-elements in the far field (aspect ratio up to coarse / fine there), where the stress waves only
-pass. The fine region's depth is a parameter (``fine_depth_factor``, default 1 D): the crater
+By default (``SUBSTRATE_TIE_RATIO``) the fine region is its own box of cubes, tied to a graded
+far field that starts at twice the fine size (``fe_core.mesh.tied_substrate``): 2.3 times fewer
+elements at R/8 than one conforming tensor grid, whose fine grid lines run through the whole
+block as slabs of elongated elements (``tie_ratio=None`` still builds that grid). The fine region's depth is a parameter (``fine_depth_factor``, default 1 D): the crater
 and the jet stay within about 0.4 D of the surface at the velocities of interest, and every
 layer deeper costs a full fine layer of elements; ``docs/validation.md`` shows its effect.
 """
@@ -39,7 +40,8 @@ def substrate_mesh(
     fine_depth_factor: float = 1.0,
     coarse_factor: float = 0.25,
     x_shift: float = 0.0,
-) -> HexMesh:
+    tie_ratio: int | None = None,
+):
     """Substrate block of the scene (see the module docstring; ``fe_core.mesh.substrate_block``).
 
     Parameters
@@ -55,13 +57,32 @@ def substrate_mesh(
     x_shift : float
         Offset of the fine region's centre along +x (m): an oblique particle slides that way.
         Only with ``part`` half or full, and at most a quarter of the edge.
+    tie_ratio : int or None
+        None: one conforming graded grid (returns a HexMesh). An integer: the fine region is a
+        box of cubes tied to a far field starting at ``tie_ratio`` times the fine size
+        (``fe_core.mesh.tied_substrate``; returns ``(HexMesh, TieSet)``).
 
     Returns
     -------
-    HexMesh
+    HexMesh, or (HexMesh, TieSet) with ``tie_ratio``
         Top face at z = 0, bottom at z = -edge_factor D.
     """
     from fe_core.mesh.substrate import substrate_coordinates
+
+    if tie_ratio is not None:
+        from fe_core.mesh.tied_substrate import tied_substrate_block
+
+        return tied_substrate_block(
+            diameter,
+            fine_size,
+            part,
+            edge_factor,
+            fine_width_factor,
+            fine_depth_factor,
+            max(coarse_factor * diameter, fine_size),
+            ratio=tie_ratio,
+            x_shift=x_shift,
+        )
 
     if part == "quarter" and x_shift != 0.0:
         raise InputError("substrate_mesh", "x_shift", x_shift, "0 for a quarter model")

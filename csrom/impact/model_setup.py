@@ -65,6 +65,10 @@ def model_part(scene: Scene) -> str:
     return "full"
 
 
+#: far-field size over fine size across the substrate's tied interface (None: conforming grid)
+SUBSTRATE_TIE_RATIO = 2
+
+
 def default_end_time(scene: Scene) -> float:
     """``scene.end_time`` or ``END_TIME_FACTOR * D / v`` plus the time to close the gap (s)."""
     if scene.end_time is not None:
@@ -89,6 +93,7 @@ def build_model(
     history_interval: int = 10,
     end_time_scale: float = 1.0,
     displacement_at_failure: float | None = None,
+    tie_ratio: int | None = SUBSTRATE_TIE_RATIO,
 ) -> tuple[Model, ModelInfo]:
     """The fe_core model of ``scene`` for one analysis.
 
@@ -106,6 +111,9 @@ def build_model(
         Cycles between history records.
     displacement_at_failure : float or None
         Overrides the materials' damage ``u_f`` (m) when ``damage`` is on.
+    tie_ratio : int or None
+        Fine substrate box tied to a far field of ``tie_ratio`` times its size (default 2), or
+        None for one conforming graded grid (``csrom.impact.meshing.substrate_mesh``).
     end_time_scale : float
         Multiplies the scene's end time (the cohesive analysis runs longer, until its outcome
         is decided).
@@ -122,7 +130,12 @@ def build_model(
         # first contact point by the tangential travel over ~0.3 D / v_n
         a = math.radians(scene.angle)
         x_shift = min(0.3 * d / math.tan(a), 0.5 * d)
-    substrate = substrate_mesh(d, h, part, fine_depth_factor=fine_depth_factor, x_shift=x_shift)
+    substrate = substrate_mesh(
+        d, h, part, fine_depth_factor=fine_depth_factor, x_shift=x_shift, tie_ratio=tie_ratio
+    )
+    tie = None
+    if tie_ratio is not None:
+        substrate, tie = substrate
     # quality is checked, not hoped for: a bad element ruins the time step or the hourglass modes
     q_p = assert_mesh_quality(
         particle, min_sj=MIN_SCALED_JACOBIAN, max_ar=MAX_ASPECT_RATIO, where="particle mesh"
@@ -162,6 +175,7 @@ def build_model(
             smat,
             temperature=scene.substrate_temperature,
             damage=damage and substrate_damage,
+            tie=tie,
         ),
     )
     extra = {"cohesive": (cohesive,)} if cohesive is not None else {}

@@ -22,6 +22,7 @@ from collections.abc import Callable
 import numpy as np
 import pandas as pd
 
+from fe_core.contact.tie import tie_gather, tie_scatter
 from fe_core.element.hex8_update import (
     N_OPT,
     OPT_HG_PLASTIC,
@@ -85,7 +86,13 @@ class _Engine:
         self.v = asm.v0.copy()
         self.a = np.zeros((n, 3))
         self.f = np.zeros((n, 3))
-        self.inv_mass = 1.0 / asm.mass
+        # with tied regions, a = f / m uses the masses with the slaves spread over their masters,
+        # and energies and momenta those of the reduced system (fe_core.contact.tie)
+        self.tied = asm.tie_slaves is not None
+        self.inv_mass = 1.0 / (asm.tied_mass if self.tied else asm.mass)
+        self.ke_mass = asm.dyn_mass if self.tied else asm.mass
+        if self.tied:
+            tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
         self.st = ElementState.initial(asm.vol0, asm.temp0)
         self.f_elem = np.zeros((ne, 8, 3))
         self.dt_elem = np.zeros(ne)
@@ -279,7 +286,7 @@ class _Engine:
     # -- audit ----------------------------------------------------------------------------------
     def _energies(self, dt: float, dt_next: float) -> dict:
         st, asm = self.st, self.asm
-        ke, ke_c = kinetic_energy(self.v, self.a, asm.mass, dt, dt_next)
+        ke, ke_c = kinetic_energy(self.v, self.a, self.ke_mass, dt, dt_next)
         ie = float(np.dot(asm.elem_mass, st.e_int))
         hg = float(st.e_hg.sum())
         vi = float(st.e_visc.sum())
@@ -312,7 +319,7 @@ class _Engine:
         com = []
         for ib in range(len(asm.body_names)):
             sl = slice(asm.node_offsets[ib], asm.node_offsets[ib + 1])
-            m = asm.mass[sl]
+            m = self.ke_mass[sl]
             com.extend((m @ self.v[sl]) / m.sum())
         row = (
             self.cycle,
@@ -397,6 +404,7 @@ class _Engine:
     # -- loop -----------------------------------------------------------------------------------
     def run(self) -> RunResult:
         o = self.model.options
+        asm = self.asm
         t_wall = _time.perf_counter()
         status, message, failure = "completed", "reached end time", {}
         # Initial stable time step from a zero-velocity element pass (changes no state).
@@ -427,7 +435,11 @@ class _Engine:
                 self._contact_forces(dt)
                 if self.asm.thermal is not None:
                     self._conduct(dt)
+                if self.tied:
+                    tie_gather(self.f, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
                 half_kick(self.v, self.a, self.f, self.inv_mass, self.asm.vmask, dt)
+                if self.tied:
+                    tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
                 self.t += dt
                 self.cycle += 1
                 # The last step may end past end_time by less than one step: truncating it would

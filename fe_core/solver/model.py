@@ -17,6 +17,7 @@ from fe_core.errors import InputError
 if TYPE_CHECKING:
     from fe_core.contact.cohesive import CohesiveLaw
     from fe_core.contact.node_to_surface import ContactParameters
+    from fe_core.contact.tie import TieSet
     from fe_core.materials.models import Metal
     from fe_core.mesh.hexmesh import HexMesh
     from fe_core.thermal import ThermalOptions
@@ -47,6 +48,9 @@ class Body:
         Initial temperature (K), below the material's melting temperature.
     damage : bool
         Evaluate the shear damage model in this body (costs nothing when False).
+    tie : fe_core.contact.tie.TieSet or None
+        Non-conforming regions of ``mesh`` tied together (node ids local to ``mesh``): slave
+        nodes follow the master faces (``fe_core.contact.tie``). None: a conforming mesh.
     """
 
     name: str
@@ -55,6 +59,7 @@ class Body:
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     temperature: float = 293.0
     damage: bool = False
+    tie: TieSet | None = None
 
     def __post_init__(self):
         where = f"Body({self.name!r})"
@@ -80,6 +85,18 @@ class Body:
                 self.damage,
                 f"False, or a material with shear damage data ({self.material.name} has none)",
             )
+        if self.tie is not None:
+            from fe_core.contact.tie import TieSet
+
+            if not isinstance(self.tie, TieSet):
+                raise InputError(where, "tie", type(self.tie).__name__, "a TieSet or None")
+            nn = self.mesh.nodes.shape[0]
+            top = max(int(self.tie.slave_nodes.max()), int(self.tie.master_faces.max()))
+            if (
+                top >= nn
+                or min(int(self.tie.slave_nodes.min()), int(self.tie.master_faces.min())) < 0
+            ):
+                raise InputError(where, "tie", f"node id {top}", f"ids in [0, {nn}) of the mesh")
 
 
 @dataclass(frozen=True)

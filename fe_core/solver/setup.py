@@ -93,6 +93,7 @@ def assemble(model: Model) -> Assembly:
     v0 = v0 * vmask
 
     node_ptr, node_slots = node_element_csr(conn, n)
+    t_s, t_m, t_w, t_mass = _ties(model, x0, n_off, mass, 1e-6 * float(np.ptp(x0, axis=0).max()))
 
     surf = _surfaces(model, x0, conn, e_off, tol) if (model.contacts or model.cohesive) else {}
     passes = _contact_passes(model, x0, conn, surf) if model.contacts else []
@@ -121,6 +122,11 @@ def assemble(model: Model) -> Assembly:
         contact_passes=passes,
         cohesive_passes=cohesive,
         thermal=thermal,
+        tie_slaves=t_s,
+        tie_masters=t_m,
+        tie_weights=t_w,
+        dyn_mass=None if t_mass is None else t_mass[1],
+        tied_mass=None if t_mass is None else t_mass[0],
         node_offsets=np.asarray(n_off, dtype=np.int64),
         elem_offsets=np.asarray(e_off, dtype=np.int64),
     )
@@ -149,6 +155,33 @@ def _thermal_setup(
     return ThermalSetup(options=opts, conductivity=ktab, workspace=cw, links=links)
 
 
+def model_node_offset(model: Model, ib: int) -> int:
+    """Global id of the first node of body ``ib``."""
+    return sum(b.mesh.nodes.shape[0] for b in model.bodies[:ib])
+
+
+def _ties(model: Model, x0: np.ndarray, n_off: list[int], mass: np.ndarray, tol: float):
+    """Global slave ids, master ids and weights of every body's tie, and the tied masses."""
+    from fe_core.contact.tie import reduced_mass, tie_masses, tie_weights
+
+    sl, ms, ws = [], [], []
+    for ib, body in enumerate(model.bodies):
+        if body.tie is None:
+            continue
+        tie = body.tie.offset(n_off[ib])
+        m, w = tie_weights(x0, tie, tol)
+        sl.append(tie.slave_nodes)
+        ms.append(m)
+        ws.append(w)
+    if not sl:
+        return None, None, None, None
+    slaves = np.ascontiguousarray(np.concatenate(sl))
+    masters = np.ascontiguousarray(np.concatenate(ms))
+    weights = np.ascontiguousarray(np.concatenate(ws))
+    tied = tie_masses(mass, slaves, masters, weights)
+    return slaves, masters, weights, (tied, reduced_mass(tied, slaves))
+
+
 def _surfaces(
     model: Model, x0: np.ndarray, conn: np.ndarray, e_off: list[int], tol: float
 ) -> dict[int, tuple[np.ndarray, np.ndarray]]:
@@ -164,6 +197,10 @@ def _surfaces(
         keep = np.ones(faces.shape[0], dtype=bool)
         for sp in model.symmetry_planes:
             keep &= ~faces_on_plane(x0, faces, sp.axis, sp.value, tol)
+        if _body.tie is not None:
+            # the two sides of a tied interface are inside the body, not on its surface
+            tied = _body.tie.offset(int(model_node_offset(model, ib))).nodes
+            keep &= ~np.isin(faces, tied).all(axis=1)
         surf[ib] = (np.ascontiguousarray(faces[keep]), np.ascontiguousarray(face_elem[keep]))
     return surf
 

@@ -123,6 +123,11 @@ class Assembly:
     contact_passes: list[ContactPass] = field(default_factory=list)
     cohesive_passes: list[CohesivePass] = field(default_factory=list)
     thermal: ThermalSetup | None = None
+    tie_slaves: np.ndarray | None = None  # (ns,) tied slave nodes (fe_core.contact.tie)
+    tie_masters: np.ndarray | None = None  # (ns, 4) their master nodes
+    tie_weights: np.ndarray | None = None  # (ns, 4) bilinear weights
+    dyn_mass: np.ndarray | None = None  # (n,) masses of the reduced system (slaves 0)
+    tied_mass: np.ndarray | None = None  # (n,) masses for a = f / m with ties (slaves own)
     node_offsets: np.ndarray = None  # (n_bodies + 1,)
     elem_offsets: np.ndarray = None  # (n_bodies + 1,)
 
