@@ -10,7 +10,7 @@ $(VENV)/.installed: pyproject.toml
 
 .PHONY: run test lint
 run: $(VENV)/.installed
-	$(VENV)/bin/csrom demo
+	$(VENV)/bin/csrom app
 
 test: $(VENV)/.installed
 	$(VENV)/bin/ruff check .

@@ -16,14 +16,28 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         out = run_fe_benchmark(
             elements=args.elements, cycles=args.cycles, impact_resolution=args.impact_resolution
         )
+    elif args.target == "impact":
+        from csrom.bench.impact import bench_impact
+
+        out = bench_impact(resolution=args.resolution, vcr_resolution=args.vcr_resolution)
+    elif args.target == "surrogate":
+        from csrom.bench.surrogate import bench_surrogate
+
+        out = bench_surrogate(models=args.models, n_queries=args.queries)
     else:  # pragma: no cover - argparse restricts choices
-        raise InputError("csrom bench", "target", args.target, "'fe'")
+        raise InputError("csrom bench", "target", args.target, "'fe' or 'surrogate'")
     if args.json:
         print(json.dumps(out, indent=2))
     else:
         for k, v in out.items():
             print(f"{k:40s} {v}")
     return 0
+
+
+def _cmd_app(args: argparse.Namespace) -> int:
+    from csrom.dashboard.launch import run_app
+
+    return int(run_app(port=args.port, headless=args.headless))
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -182,7 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     b = sub.add_parser("bench", help="print performance figures as JSON")
-    b.add_argument("target", choices=["fe"], help="what to benchmark")
+    b.add_argument("target", choices=["fe", "impact", "surrogate"], help="what to benchmark")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.add_argument("--elements", type=int, default=110_592, help="element count (fe)")
     b.add_argument("--cycles", type=int, default=30, help="timed cycles per configuration (fe)")
@@ -192,7 +206,25 @@ def build_parser() -> argparse.ArgumentParser:
         default=16,
         help="elements per radius of the contact-cost impact (fe)",
     )
+    b.add_argument(
+        "--resolution", type=int, default=25, help="elements per radius of the reference (impact)"
+    )
+    b.add_argument(
+        "--vcr-resolution", type=int, default=None, help="also time a bisect Vcr search (impact)"
+    )
+    b.add_argument("--models", default=None, help="model folder (surrogate)")
+    b.add_argument("--queries", type=int, default=100_000, help="batch size (surrogate)")
     b.set_defaults(func=_cmd_bench)
+
+    ap = sub.add_parser("app", help="start the dashboard (Streamlit) on the training data")
+    ap.add_argument("--port", type=int, default=8501, help="local port (default 8501)")
+    ap.add_argument(
+        "--headless",
+        action="store_true",
+        default=None,
+        help="do not open a browser (default: headless when not run from a terminal)",
+    )
+    ap.set_defaults(func=_cmd_app)
 
     d = sub.add_parser("demo", help="run a demonstration particle impact and print its summary")
     d.add_argument("--resolution", type=int, default=8, help="elements per particle radius")
@@ -228,6 +260,12 @@ def build_parser() -> argparse.ArgumentParser:
     ac.add_argument("--skip-vcr", action="store_true", help="DR and cost only (no Vcr search)")
     ac.add_argument("--json", action="store_true")
     ac.set_defaults(func=_cmd_accuracy_cost)
+
+    from csrom.campaign.cli import register as register_campaign
+    from csrom.surrogate.cli import register as register_surrogate
+
+    register_campaign(sub)
+    register_surrogate(sub)
     return p
 
 

@@ -23,6 +23,8 @@ def run_command(args: argparse.Namespace) -> str:
         parts += ["--workers", str(args.workers)]
     if args.scheduler is not None:
         parts += ["--scheduler", args.scheduler]
+    if getattr(args, "output", None):
+        parts += ["--output", args.output]
     parts += [f for f, on in (("--retry-failed", args.retry_failed), ("--json", args.json)) if on]
     return " ".join(shlex.quote(str(p)) for p in parts)
 
@@ -39,6 +41,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             progress=not args.quiet,
             retry_failed=args.retry_failed,
             command=run_command(args),
+            outputs=None if args.output is None else tuple(args.output.split(",")),
         )
     except CampaignAborted as exc:
         print(f"csrom: campaign aborted: {exc}", file=sys.stderr)
@@ -88,6 +91,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     )
     r.add_argument("--retry-failed", action="store_true", help="run failed runs again")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.add_argument("--output", default=None, help="run only these outputs (comma list: vcr, dr)")
     r.set_defaults(func=_cmd_run)
 
     s = csub.add_parser("status", help="done / failed / pending runs and time spent")

@@ -230,6 +230,7 @@ def run_campaign(
     progress: bool = True,
     retry_failed: bool = False,
     command: str | None = None,
+    outputs: tuple[str, ...] | None = None,
 ) -> dict:
     """Run every task of a campaign that is not finished yet.
 
@@ -250,6 +251,8 @@ def run_campaign(
         Run failed runs again (default: they are kept as failed and skipped).
     command : str, optional
         Command line to record in the campaign log (default ``sys.argv``).
+    outputs : tuple of str, optional
+        Run only the tasks of these outputs (e.g. ``("dr",)``); default all of the campaign's.
 
     Returns
     -------
@@ -266,9 +269,14 @@ def run_campaign(
         A worker process died; finished runs are kept and a re-run resumes.
     """
     spec = as_spec(spec_or_path)
-    return run_tasks(
-        spec, campaign_tasks(spec), root, workers, scheduler, progress, retry_failed, command
-    )
+    tasks = campaign_tasks(spec)
+    if outputs is not None:
+        known = sorted({t.output for t in tasks})
+        for o in outputs:
+            if o not in known:
+                raise InputError("campaign run", "outputs", o, "one of " + ", ".join(known))
+        tasks = [t for t in tasks if t.output in outputs]
+    return run_tasks(spec, tasks, root, workers, scheduler, progress, retry_failed, command)
 
 
 def _feedstock(item, i: int):

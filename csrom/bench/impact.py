@@ -1,0 +1,66 @@
+"""``csrom bench impact``: wall time of the single-particle reference run and of a Vcr search.
+
+Figures (one JSON object):
+
+- ``reference_run_s``: one impact analysis (no damage, no cohesion: the DR run) of the
+  reference scene, 40 um pure-Al sphere at 600 m/s, 473 K, quarter model, at ``resolution``
+  elements per radius (issue target: <= 90 s at 25 per radius on 2 cores), with its element
+  count, cycles, ``ns_per_element_cycle`` (whole run, all physics and set-up included) and the
+  set-up (meshing + assembly) share;
+- ``vcr_bisect_s``: a full bracket-and-bisect Vcr search of the same sphere at
+  ``vcr_resolution`` (issue target: <= 15 min), with the velocities it ran, when
+  ``vcr_resolution`` is given.
+"""
+
+from __future__ import annotations
+
+import time
+
+
+def bench_impact(
+    resolution: int = 25,
+    vcr_resolution: int | None = None,
+    threads: int | None = None,
+) -> dict:
+    """Time the reference impact (and optionally a Vcr search); see the module docstring."""
+    import numba
+
+    from csrom.api import critical_velocity
+    from csrom.impact.model_setup import build_model
+    from csrom.impact.scene import Scene
+    from fe_core.solver.explicit import run
+
+    if threads is not None:
+        numba.set_num_threads(int(threads))
+    scene = Scene(diameter=40e-6, velocity=600.0, particle_temperature=473.0, resolution=resolution)
+    t0 = time.perf_counter()
+    model, info = build_model(scene, damage=False)
+    t_setup = time.perf_counter() - t0
+    result = run(model)
+    wall = time.perf_counter() - t0
+    n_el = info.particle_elements + info.substrate_elements
+    out = {
+        "scene": "40 um pure Al sphere, 600 m/s, 473 K, quarter model",
+        "resolution": resolution,
+        "threads": numba.get_num_threads(),
+        "status": result.status,
+        "elements": int(n_el),
+        "cycles": int(result.cycles),
+        "reference_run_s": round(wall, 2),
+        "setup_s": round(t_setup, 2),
+        "ns_per_element_cycle": round(1e9 * result.wall_s / max(1, n_el * result.cycles), 1),
+        "target_reference_run_s": 90.0 if resolution == 25 else None,
+    }
+    if vcr_resolution is not None:
+        t1 = time.perf_counter()
+        v = critical_velocity(scene.with_(resolution=vcr_resolution), mode="bisect")
+        out.update(
+            {
+                "vcr_resolution": vcr_resolution,
+                "vcr_m_s": v.get("vcr_m_s"),
+                "vcr_velocities_run": [r.get("velocity_m_s") for r in v.get("runs", [])],
+                "vcr_bisect_s": round(time.perf_counter() - t1, 1),
+                "target_vcr_bisect_s": 900.0,
+            }
+        )
+    return out
