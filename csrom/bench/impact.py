@@ -44,6 +44,7 @@ def bench_impact(
         "resolution": resolution,
         "threads": numba.get_num_threads(),
         "status": result.status,
+        "message": result.message,
         "elements": int(n_el),
         "cycles": int(result.cycles),
         "reference_run_s": round(wall, 2),
