@@ -144,15 +144,19 @@ def _cmd_vcr(args: argparse.Namespace) -> int:
     return 0 if out["vcr_m_s"] is not None else 1
 
 
+def _int_list(flag: str, text: str) -> list[int]:
+    try:
+        return [int(x) for x in text.split(",")]
+    except ValueError:
+        raise InputError(
+            "csrom accuracy-cost", flag, text, "comma-separated integers, e.g. 8,12,16"
+        ) from None
+
+
 def _cmd_accuracy_cost(args: argparse.Namespace) -> int:
     from csrom.impact.accuracy_cost import accuracy_cost
 
-    try:
-        levels = [int(x) for x in args.levels.split(",")]
-    except ValueError:
-        raise InputError(
-            "csrom accuracy-cost", "--levels", args.levels, "comma-separated integers, e.g. 8,12,16"
-        ) from None
+    levels = _int_list("--levels", args.levels)
     out = accuracy_cost(
         levels,
         diameter=_um("--diameter", args.diameter),
@@ -161,6 +165,7 @@ def _cmd_accuracy_cost(args: argparse.Namespace) -> int:
         particle_temperature=args.particle_temperature,
         progress=_progress_printer(not args.json),
         vcr=not args.skip_vcr,
+        vcr_levels=None if args.vcr_levels is None else _int_list("--vcr-levels", args.vcr_levels),
     )
     if not args.json:
         print(file=sys.stderr)
@@ -258,6 +263,9 @@ def build_parser() -> argparse.ArgumentParser:
     ac.add_argument("--dr-velocity", type=float, default=650.0, help="velocity of the DR run")
     ac.add_argument("--mode", choices=["sweep", "bisect"], default="bisect")
     ac.add_argument("--skip-vcr", action="store_true", help="DR and cost only (no Vcr search)")
+    ac.add_argument(
+        "--vcr-levels", default=None, help="levels with a Vcr search (comma list; default all)"
+    )
     ac.add_argument("--json", action="store_true")
     ac.set_defaults(func=_cmd_accuracy_cost)
 

@@ -22,6 +22,7 @@ def accuracy_cost(
     particle_temperature: float = 473.0,
     progress=None,
     vcr: bool = True,
+    vcr_levels: list[int] | None = None,
 ) -> dict:
     """Run the accuracy-cost study (module docstring).
 
@@ -39,6 +40,9 @@ def accuracy_cost(
         Particle temperature (K); the substrate stays at 293 K.
     vcr : bool
         Include the Vcr search (the expensive part).
+    vcr_levels : list of int, optional
+        Levels that get a Vcr search (default: all); the others report DR and cost only. Each
+        search starts its bisection at the previous level's Vcr.
 
     Returns
     -------
@@ -50,8 +54,10 @@ def accuracy_cost(
 
     if not levels or any(not isinstance(x, int) for x in levels):
         raise InputError("accuracy_cost", "levels", levels, "a non-empty list of integers")
+    vcr_at = set(levels) if vcr_levels is None else set(vcr_levels)
     t0 = time.perf_counter()
     rows = []
+    hint = None
     for res in sorted(set(levels)):
         scene = Scene(
             diameter=diameter,
@@ -77,23 +83,26 @@ def accuracy_cost(
             "flattening": dr_run["flattening"],
             "wall_s_dr_run": run["wall_s"],
         }
-        if vcr:
+        if vcr and res in vcr_at:
             vprog = None
             if progress is not None:
 
                 def vprog(v, name, t, te, c, res=res):
                     progress(f"res {res} {v:g} {name}", t, te, c)
 
-            out = critical_velocity(scene, mode=mode, progress=vprog)
+            out = critical_velocity(scene, mode=mode, progress=vprog, hint=hint)
+            hint = out["vcr_m_s"] or hint
             row["vcr_m_s"] = out["vcr_m_s"]
             row["vcr_velocities_run"] = out["n_velocities"]
             row["wall_s_vcr"] = out["wall_s"]
         rows.append(row)
     fine = rows[-1]
+    with_vcr = [r for r in rows if r.get("vcr_m_s") is not None]
+    fine_vcr = with_vcr[-1] if with_vcr else None
     for r in rows:
         r["dr_diff_from_finest"] = r["dr"] - fine["dr"]
-        if vcr and r.get("vcr_m_s") is not None and fine.get("vcr_m_s") is not None:
-            r["vcr_diff_from_finest_m_s"] = r["vcr_m_s"] - fine["vcr_m_s"]
+        if fine_vcr is not None and r.get("vcr_m_s") is not None:
+            r["vcr_diff_from_finest_m_s"] = r["vcr_m_s"] - fine_vcr["vcr_m_s"]
     return {
         "diameter_m": diameter,
         "dr_velocity_m_s": dr_velocity,
@@ -101,6 +110,7 @@ def accuracy_cost(
         "particle_temperature_K": particle_temperature,
         "levels": rows,
         "finest_resolution": fine["resolution"],
+        "finest_vcr_resolution": None if fine_vcr is None else fine_vcr["resolution"],
         "wall_s": round(time.perf_counter() - t0, 1),
     }
 

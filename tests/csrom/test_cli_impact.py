@@ -94,3 +94,33 @@ def test_accuracy_cost_json_tiny(capsys):
     assert rows[1]["dr_diff_from_finest"] == 0.0
     for r in rows:
         assert 1.0 < r["dr"] < 3.0 and r["wall_s_dr_run"] > 0.0 and r["cycles_dr_run"] > 0
+
+
+def test_accuracy_cost_vcr_only_at_requested_levels(monkeypatch):
+    """Logic of the study (FE replaced by stand-ins): Vcr at the chosen levels, hints chained."""
+    import csrom.api
+    import csrom.impact.accuracy_cost as ac
+
+    def fake_simulate(scene, bonding, progress=None):
+        r = scene.resolution
+        return {
+            "runs": [{"elements": 100 * r, "cycles": 10 * r, "wall_s": 0.1 * r}],
+            "model": {"particle_elements": r, "element_size": 1e-6 / r},
+            "dr": 2.0 - 1.0 / r,
+            "flattening": 0.5,
+        }
+
+    hints = []
+
+    def fake_vcr(scene, mode, progress=None, hint=None):
+        hints.append(hint)
+        return {"vcr_m_s": 500.0 + 100.0 / scene.resolution, "n_velocities": 4, "wall_s": 1.0}
+
+    monkeypatch.setattr(ac, "simulate", fake_simulate)
+    monkeypatch.setattr(csrom.api, "critical_velocity", fake_vcr)
+    out = ac.accuracy_cost([8, 12, 16], vcr_levels=[8, 12])
+    rows = {r["resolution"]: r for r in out["levels"]}
+    assert "vcr_m_s" not in rows[16] and out["finest_vcr_resolution"] == 12
+    assert hints == [None, rows[8]["vcr_m_s"]]
+    assert rows[8]["vcr_diff_from_finest_m_s"] == rows[8]["vcr_m_s"] - rows[12]["vcr_m_s"]
+    assert rows[16]["dr_diff_from_finest"] == 0.0 and rows[8]["dr_diff_from_finest"] < 0.0

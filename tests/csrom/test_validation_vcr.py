@@ -14,7 +14,7 @@ from csrom.impact.scene import Scene
 
 PUBLISHED = {40: 525.0, 60: 425.0, 70: 400.0}
 TOLERANCE = 50.0
-VALIDATION_RESOLUTION = 12
+VALIDATION_RESOLUTION = 8  # the calibration and campaign fidelity (docs/validation.md)
 
 
 @pytest.mark.slow
