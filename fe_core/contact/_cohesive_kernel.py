@@ -22,8 +22,9 @@ from .selection import select_face
     L_BK_EXPONENT,
     L_TIE_TOL,
     L_SCALE_LIMIT,
-) = range(8)
-N_LAW = 8
+    L_RETIE,
+) = range(9)
+N_LAW = 9
 
 # Layout of the stats array returned by cohesive_pass (documented in cohesive.py).
 (
@@ -224,6 +225,17 @@ def _tie(
         fl |= FLAG_REDUCED
         dn0 = min(dn0, dn_max)
         ds0 = min(ds0, ds_max)
+    # A slave just past the face edge projects onto the clamped edge point: tie it only if that
+    # leaves a tangential offset far below the shear onset (else it would start pre-loaded, or
+    # fail at once and, with re-tying, release G_c every cycle without work done).
+    nx, ny, nz = face_normal(x, n0, n1, n2, n3, xi, eta)
+    ox = x[p, 0] - (s0 * x[n0, 0] + s1 * x[n1, 0] + s2 * x[n2, 0] + s3 * x[n3, 0])
+    oy = x[p, 1] - (s0 * x[n0, 1] + s1 * x[n1, 1] + s2 * x[n2, 1] + s3 * x[n3, 1])
+    oz = x[p, 2] - (s0 * x[n0, 2] + s1 * x[n1, 2] + s2 * x[n2, 2] + s3 * x[n3, 2])
+    on = ox * nx + oy * ny + oz * nz
+    ot = np.sqrt((ox - on * nx) ** 2 + (oy - on * ny) ** 2 + (oz - on * nz) ** 2)
+    if ot > 0.01 * ds0:
+        return
     state[s] = TIED
     tie_face[s] = c
     tie_nat[s, 0] = xi
@@ -349,7 +361,15 @@ def _slave_pass(
         dmax[s] = dmax_new
         dmg[s] = d_new
         if d_new >= 1.0:
-            state[s] = FAILED
+            if law[L_RETIE] > 0.0:
+                # a tie broken while the surfaces stay pressed together bonds again where it
+                # now is (the next tie test finds it touching); one pulled apart stays free
+                state[s] = FREE
+                tie_face[s] = -1
+                dmg[s] = 0.0
+                dmax[s] = 0.0
+            else:
+                state[s] = FAILED
             continue
         kd = (1.0 - d_new) * k
         a = area[s]

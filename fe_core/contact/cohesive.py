@@ -106,6 +106,7 @@ from ._cohesive_kernel import (  # noqa: F401  (C_* and L_* are re-exported)
     L_GIC,
     L_GIIC,
     L_NORMAL_STRENGTH,
+    L_RETIE,
     L_SCALE_LIMIT,
     L_SHEAR_STRENGTH,
     L_STIFFNESS,
@@ -151,6 +152,11 @@ class CohesiveLaw:
         master face length ``sqrt(area)`` (-), in [0, 0.25].
     stiffness_scale_limit : float
         ``s_max`` of the stability cap ``K A <= s_max m_r / dt^2`` (-), in (0, 0.75].
+    retie : bool
+        A tie that fails while its slave still touches the master surface (within
+        ``tie_tolerance``) ties again at its current place, with a fresh law (Abaqus' repeated
+        post-failure bonding). False: a failed tie stays failed. The energy released by every
+        failure is in ``C_DISSIPATED``.
     """
 
     normal_strength: float
@@ -161,6 +167,7 @@ class CohesiveLaw:
     bk_exponent: float = 2.0
     tie_tolerance: float = 0.05
     stiffness_scale_limit: float = 0.5
+    retie: bool = False
 
     def __post_init__(self) -> None:
         ranges = {
@@ -173,7 +180,11 @@ class CohesiveLaw:
             "tie_tolerance": (0.0, 0.25, False),
             "stiffness_scale_limit": (0.0, 0.75, True),
         }
+        if not isinstance(self.retie, (bool, np.bool_)):
+            raise InputError(_WHERE, "retie", self.retie, "True or False")
         for fld in fields(self):
+            if fld.name == "retie":
+                continue
             val = getattr(self, fld.name)
             lo, hi, open_lo = ranges[fld.name]
             ok = isinstance(val, (int, float, np.floating, np.integer)) and not isinstance(
@@ -211,6 +222,7 @@ def pack_cohesive_law(law: CohesiveLaw) -> np.ndarray:
     a[L_BK_EXPONENT] = law.bk_exponent
     a[L_TIE_TOL] = law.tie_tolerance
     a[L_SCALE_LIMIT] = law.stiffness_scale_limit
+    a[L_RETIE] = 1.0 if law.retie else 0.0
     return a
 
 

@@ -281,4 +281,40 @@ def test_law_validation():
     with pytest.raises(InputError, match="normal_strength"):
         CohesiveLaw(float("nan"), 1e6, 1e12, 100.0, 1e4)
     a = pack_cohesive_law(LAW)
-    assert a.dtype == np.float64 and a.shape == (8,)
+    assert a.dtype == np.float64 and a.shape == (9,)
+
+
+def test_retie_bonds_again_after_a_shear_failure_while_touching():
+    """retie=True: a tie sheared off while the faces stay in contact ties again where it is
+    (with a fresh law: the traction climbs to the strength again); without it the tie stays
+    failed. Slaves slid past the master surface's edge stay free."""
+    from dataclasses import replace
+
+    from fe_core.contact.cohesive import C_BONDED_AREA
+
+    s, g = LAW.shear_strength, LAW.fracture_energy_shear
+    df = 2.0 * g / s
+    steps = int(1.5 * df / STEP)
+    plain = drive(LAW, (1.0, 0.0, 0.0), steps)
+    again = drive(replace(LAW, retie=True), (1.0, 0.0, 0.0), steps)
+    assert plain["stats"][-1, C_FAILED] == plain["work"].n_slaves
+    assert plain["stats"][-1, C_TIED] == 0
+    w = again["work"]
+    st = again["stats"][-1]
+    assert st[C_FAILED] == 0
+    off_edge = w.slave_nodes.size - int(st[C_TIED])
+    assert 0 <= off_edge <= 4  # the leading row, slid beyond x = 1
+    tr = -again["force"][:, 0]
+    second = tr[int(1.1 * df / STEP) :]
+    # second loading: the re-formed ties reach the strength over their own area
+    assert abs(second.max() - s * st[C_BONDED_AREA]) / s < 0.03
+    # the first failure released G over the whole interface, as without re-tying
+    i1 = int(1.05 * df / STEP)
+    assert abs(again["stats"][i1, C_DISSIPATED] - g) / g < 0.03
+
+
+def test_retie_must_be_a_bool():
+    from dataclasses import replace
+
+    with pytest.raises(InputError, match="retie"):
+        replace(LAW, retie=1)
