@@ -68,6 +68,28 @@ def _cmd_status(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_refine(args: argparse.Namespace) -> int:
+    from csrom.campaign.refine import refine_campaign
+
+    out = refine_campaign(
+        args.file,
+        add=args.add,
+        root=args.root,
+        models=args.models,
+        outputs=None if args.output is None else tuple(args.output.split(",")),
+        workers=args.workers,
+        seed=args.seed,
+        progress=not args.json,
+    )
+    if args.json:
+        print(json.dumps(out, indent=2, default=str))
+    else:
+        for name, o in out["outputs"].items():
+            print(f"{name}: {len(o['points'])} new points, {o['done']} done, {o['failed']} failed")
+        print(f"retrained into {out['models']}: {out['retrained']}")
+    return 0
+
+
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", help="campaign TOML file (training_data/campaigns/*.toml)")
     p.add_argument(
@@ -77,7 +99,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
 
 
 def register(subparsers) -> argparse.ArgumentParser:
-    """Add ``campaign run|status`` to a ``csrom`` subparsers object; return the parser."""
+    """Add ``campaign run|refine|status`` to a ``csrom`` subparsers object; return the parser."""
     cp = subparsers.add_parser("campaign", help="FE campaigns into the training store")
     csub = cp.add_subparsers(dest="campaign_command", required=True)
 
@@ -93,6 +115,15 @@ def register(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="no progress lines")
     r.add_argument("--output", default=None, help="run only these outputs (comma list: vcr, dr)")
     r.set_defaults(func=_cmd_run)
+
+    f = csub.add_parser("refine", help="run the N most useful new points, then retrain")
+    _add_common(f)
+    f.add_argument("--add", type=int, required=True, help="new points per output")
+    f.add_argument("--output", default=None, help="outputs to refine (comma list; default all)")
+    f.add_argument("--models", default=None, help="model folder (default ROOT/models)")
+    f.add_argument("--workers", type=int, default=None, help="local processes")
+    f.add_argument("--seed", type=int, default=0, help="seed of the candidate set")
+    f.set_defaults(func=_cmd_refine)
 
     s = csub.add_parser("status", help="done / failed / pending runs and time spent")
     _add_common(s)
