@@ -65,6 +65,9 @@ class BondingParameters:
         Benzeggagh-Kenane mixed-mode exponent.
     sdeg_threshold : float
         Damage SDEG above which a particle surface element can bond ([CSF]: 0.02).
+    retie : bool
+        Re-form a tie that failed while its node still touches the substrate
+        (``fe_core.contact.cohesive.CohesiveLaw.retie``).
     displacement_at_failure : float or None
         Plastic displacement from damage initiation to failure ``u_f`` (m) of the damage
         analysis (both bodies); None keeps the material's value. With the linear evolution,
@@ -75,13 +78,22 @@ class BondingParameters:
     normal_strength: float = 150e6
     shear_strength: float = 150e6
     stiffness: float = 1e16
-    fracture_energy_normal: float = 10.0
-    fracture_energy_shear: float = 10.0
+    #: calibrated once against the 40 and 70 um rows of the published size table at R/8
+    #: (docs/validation.md, "Calibration"): 1 kJ/m^2, the order of the fracture toughness of a
+    #: ductile Al joint (K_Ic^2 / E ~ 1-10 kJ/m^2), not the ~1 J/m^2 of a clean surface
+    fracture_energy_normal: float = 1000.0
+    fracture_energy_shear: float = 1000.0
     bk_exponent: float = 2.0
     sdeg_threshold: float = 0.02
-    #: 25 um: bondable after a 0.5 um interfacial shear offset past initiation (docs/validation.md
-    #: section 3); it also keeps the damage analysis' softening small (SDEG <~ 0.1 in the jet)
-    displacement_at_failure: float | None = 25e-6
+    #: 50 um: bondable after a 1 um interfacial plastic shear offset past initiation
+    #: (delta_b = sdeg_threshold * u_f; docs/validation.md): the length that makes Vcr fall with
+    #: particle size; calibrated with the fracture energy
+    displacement_at_failure: float | None = 50e-6
+    #: ties sheared off while the surfaces stay pressed together bond again (the jet keeps
+    #: forming fresh metal contact behind it); without it bonds made at first touch are
+    #: sheared off by the longer jet slide of faster impacts and Vcr has no meaning above a
+    #: narrow window (docs/validation.md section 4)
+    retie: bool = True
 
     def __post_init__(self) -> None:
         uf = self.displacement_at_failure
@@ -108,6 +120,7 @@ class BondingParameters:
             fracture_energy_normal=self.fracture_energy_normal,
             fracture_energy_shear=self.fracture_energy_shear,
             bk_exponent=self.bk_exponent,
+            retie=self.retie,
         )
 
 

@@ -19,12 +19,15 @@ def strong_and_weak():
         shear_strength=500e6,
         fracture_energy_normal=1e4,
         fracture_energy_shear=1e4,
+        displacement_at_failure=25e-6,  # a bondable surface even for this small, coarse particle
     )
     weak = BondingParameters(
         normal_strength=5e6,
         shear_strength=5e6,
         fracture_energy_normal=0.05,
         fracture_energy_shear=0.05,
+        displacement_at_failure=25e-6,
+        retie=False,  # failed ties stay failed, so they can be counted
     )
     return simulate(SCENE, params=strong), simulate(SCENE, params=weak)
 
