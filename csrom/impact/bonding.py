@@ -40,6 +40,9 @@ MIRROR = {"quarter": 4.0, "half": 2.0, "full": 1.0}
 #: the cohesive analysis runs this much longer than the damage analysis: a particle that is
 #: leaving with ties still stretching needs time to break them or be arrested
 COHESIVE_END_SCALE = 1.6
+#: an undecided outcome (ties intact, particle leaving) reruns the cohesive analysis this much
+#: longer (2.5 x 1.6 = 4 D / v)
+UNDECIDED_EXTENSION = 2.5
 #: outcome window (last fraction of the cohesive analysis) and the separation speed above which
 #: the particle counts as leaving; a bonded particle vibrates about its bonded position (+-15 m/s
 #: at 600 m/s) but its mean velocity over a few vibration periods is near zero
@@ -249,6 +252,19 @@ def simulate(
         runs.append(_run_summary(r2, info, "cohesive"))
         _check(r2, "cohesive")
         out.update(_cohesive_outcome(r2, info.part, eligible_area))
+        if elems.size and not out["bonded"] and out["n_ties_intact"] > 0:
+            # undecided: part of the bond still holds while the particle moves away (a long
+            # cohesive opening, or the slow vibration of a bonded particle): run it longer
+            m2, info = build_model(
+                scene,
+                damage=False,
+                cohesive=coh,
+                end_time_scale=COHESIVE_END_SCALE * UNDECIDED_EXTENSION,
+            )
+            r2 = run(m2, progress=prog("cohesive (extended)"))
+            runs.append(_run_summary(r2, info, "cohesive (extended)"))
+            _check(r2, "cohesive (extended)")
+            out.update(_cohesive_outcome(r2, info.part, eligible_area))
         final = r2
     else:
         m2, info = build_model(scene, damage=False)

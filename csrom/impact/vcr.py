@@ -6,7 +6,8 @@ Both search the velocity grid ``v_k = start + k step`` ([CSF] section 4: start 3
 * ``sweep``: evaluate ``start, start + step, ...`` until the particle bonds (the source's
   procedure; ``(Vcr - start) / step + 1`` evaluations).
 * ``bisect``: evaluate ``start`` (must rebound), then a guess ``hint`` (default
-  ``start + 8 step``), doubling the distance upwards until it bonds; then bisect the grid
+  ``start + BRACKET step`` = 400 m/s), stepping upwards by ``BRACKET step`` (100 m/s) until it
+  bonds; then bisect the grid
   interval until the bracket is one step wide. The result is confirmed by the bracket itself:
   the grid velocity one step below Vcr was run and rebounded, Vcr was run and bonded. It assumes
   a single rebound-to-bond transition inside the bracket (true below the deposition window's
@@ -27,6 +28,8 @@ from fe_core.errors import InputError, SimulationFailed
 START = 300.0
 STEP = 25.0
 V_MAX = 1500.0
+#: grid steps between the upward bracket probes of the bisection (4 x 25 = 100 m/s)
+BRACKET = 4
 
 
 @dataclass
@@ -143,7 +146,7 @@ def search_vcr(
             k_cr = 0
         elif cache[0] is not None:
             lo = 0
-            hi = 8 if hint is None else max(1, int(round((hint - start) / step)))
+            hi = BRACKET if hint is None else max(1, int(round((hint - start) / step)))
             hi = min(hi, k_max)
             while True:
                 b = bonded(hi)
@@ -159,7 +162,10 @@ def search_vcr(
                 if hi >= ceiling[0]:
                     hi = None
                     break
-                hi = min(ceiling[0], 2 * hi)
+                # equal upward steps, not doubling: in this model a particle can rebound again
+                # well above Vcr (ties sheared off by the long jet slide), so a far jump could
+                # step over the whole bonding window
+                hi = min(ceiling[0], hi + BRACKET)
             if hi is not None:
                 while hi - lo > 1:
                     mid = (lo + hi) // 2

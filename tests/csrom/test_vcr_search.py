@@ -28,7 +28,15 @@ def test_sweep_and_bisect_agree(vcr):
     vs = {r["velocity_m_s"]: r["bonded"] for r in bi.runs}
     if vcr > 300.0:  # the bracket is confirmed by runs one step apart
         assert vs[vcr] and not vs[vcr - 25.0]
-    assert len(calls2) <= 9 and len(calls2) == len(set(calls2))
+    # one probe per 100 m/s bracket step above the start, then two bisection levels
+    assert len(calls2) <= (vcr - 300.0) / 100.0 + 4 and len(calls2) == len(set(calls2))
+
+
+def test_bisect_does_not_jump_over_a_narrow_bonding_window():
+    """Bonding only in [550, 650): equal 100 m/s probes land in it, doubling would not."""
+    ev, calls = oracle(550.0, upper=650.0)
+    bi = search_vcr(ev, mode="bisect")
+    assert bi.vcr_m_s == 550.0
 
 
 def test_bisect_is_cheaper_than_sweep_far_from_start():
