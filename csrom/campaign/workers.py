@@ -10,6 +10,7 @@ it (and ``csrom.campaign``) before anything else.
 from __future__ import annotations
 
 import os
+import sys
 
 BLAS_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -36,5 +37,19 @@ def thread_env(numba_threads: int) -> dict:
 
 
 def init_worker(numba_threads: int) -> None:
-    """Pool initializer: set the thread variables (before numba / numpy are imported)."""
-    os.environ.update(thread_env(numba_threads))
+    """Pool initializer: set the thread variables (before numba / numpy are imported).
+
+    A spawned worker first imports the parent's main module; when that already imported numba
+    (a user script importing csrom at the top), numba has read ``NUMBA_NUM_THREADS`` and changing
+    it now would break its configuration: the worker then keeps the variable and limits its
+    threads with ``numba.set_num_threads`` instead.
+    """
+    env = thread_env(numba_threads)
+    if "numba" in sys.modules:
+        env.pop("NUMBA_NUM_THREADS")
+        os.environ.update(env)
+        import numba
+
+        numba.set_num_threads(max(1, min(int(numba_threads), numba.config.NUMBA_NUM_THREADS)))
+    else:
+        os.environ.update(env)
