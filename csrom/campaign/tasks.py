@@ -27,6 +27,15 @@ OUTPUT_COLUMNS = {
 }
 
 
+def bonding_parameters() -> dict:
+    """The default ``BondingParameters`` (the calibrated bonding model) as plain data."""
+    from dataclasses import asdict
+
+    from csrom.impact.bonding import BondingParameters
+
+    return asdict(BondingParameters())
+
+
 @dataclass(frozen=True)
 class Task:
     """One FE run of a campaign.
@@ -56,7 +65,12 @@ class Task:
 
     @property
     def key(self) -> str:
-        return run_key(self.output, self.params, self.fidelity, self.code_version)
+        fid = self.fidelity
+        if self.output == "vcr":
+            # a Vcr depends on the bonding model's parameters (csrom.impact.bonding), which a
+            # calibration changes without touching the code: they are part of its key
+            fid = {**fid, "bonding": bonding_parameters()}
+        return run_key(self.output, self.params, fid, self.code_version)
 
     def payload(self, hint: float | None = None, numba_threads: int | None = None) -> dict:
         """Plain data for a worker (picklable without importing numpy or numba)."""

@@ -1,0 +1,67 @@
+"""The shipped training store and models: real FE runs, and models trained on exactly them.
+
+Regression guard for what a fresh clone runs on: every row traces back to an fe_core run of the
+shipped campaign (status done, code version recorded), the models' data hashes equal the hash
+of the store's rows (a retrain was committed with the data), and in-domain predictions are
+confident while out-of-domain ones ask for FE.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from csrom.campaign.results import load_results
+from csrom.surrogate.model_set import data_hash, training_rows
+from csrom.surrogate.outputs import OUTPUTS
+from csrom.surrogate.predict import load_models, predict_one
+from csrom.surrogate.queries import FIELDS
+
+ROOT = Path(__file__).parents[2] / "training_data"
+MODELS = ROOT / "models"
+
+
+@pytest.fixture(scope="module")
+def store():
+    return load_results(ROOT, include_failed=True)
+
+
+def test_store_holds_real_fe_runs_of_the_shipped_campaign(store):
+    done = store[store["status"] == "done"]
+    assert (done["output"] == "dr").sum() >= 20
+    assert set(done["campaign"]) <= {"al_sphere_normal", "dashboard"}
+    assert done["code_version"].str.contains("physics").all()
+    dr = done[done["output"] == "dr"]
+    assert ((dr["dr"] > 1.0) & (dr["dr"] < 3.0)).all()
+    failed = store[store["status"] == "failed"]
+    assert failed["error"].str.len().gt(0).all()  # failures say why
+    log = json.loads((ROOT / "campaigns" / "al_sphere_normal.log.json").read_text())
+    entries = log if isinstance(log, list) else log.get("runs", [log])
+    assert any("csrom campaign run" in str(e.get("command", "")) for e in entries)
+
+
+def test_models_were_trained_on_exactly_the_shipped_rows(store):
+    done = store[store["status"] == "done"]
+    for out in ("vcr", "dr"):
+        card_file = MODELS / f"card_{out}.json"
+        card = json.loads(card_file.read_text())
+        rows, _, _ = training_rows(done, out, card["resolution"])
+        if not len(rows):
+            assert card["n_points"] == 0
+            continue
+        cols = [*FIELDS, OUTPUTS[out].column] + (["resolution"] if "resolution" in rows else [])
+        assert card["n_points"] == len(rows)
+        assert card["data_hash_sha256"] == data_hash(rows, cols)
+
+
+def test_in_domain_dr_is_confident_and_out_of_domain_needs_fe():
+    models = load_models(MODELS)
+    inside = predict_one(
+        {"diameter_um": 40.0, "velocity_m_s": 600.0, "particle_temperature_K": 473.0}, models
+    )
+    assert np.isfinite(inside["dr"]) and inside["dr_std"] < 0.05 and 1.5 < inside["dr"] < 2.2
+    outside = predict_one(
+        {"diameter_um": 40.0, "velocity_m_s": 1500.0, "particle_temperature_K": 473.0}, models
+    )
+    assert outside["needs_fe"] and outside["reasons"]
