@@ -88,10 +88,10 @@ class BondingParameters:
     fracture_energy_shear: float = 1000.0
     bk_exponent: float = 2.0
     sdeg_threshold: float = 0.02
-    #: 50 um: bondable after a 1 um interfacial plastic shear offset past initiation
+    #: 100 um: bondable after a 2 um interfacial plastic shear offset past initiation
     #: (delta_b = sdeg_threshold * u_f; docs/validation.md): the length that makes Vcr fall with
     #: particle size; calibrated with the fracture energy
-    displacement_at_failure: float | None = 50e-6
+    displacement_at_failure: float | None = 100e-6
     #: ties sheared off while the surfaces stay pressed together bond again (the jet keeps
     #: forming fresh metal contact behind it); without it bonds made at first touch are
     #: sheared off by the longer jet slide of faster impacts and Vcr has no meaning above a
