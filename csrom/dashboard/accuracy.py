@@ -8,17 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-COLUMNS = (
-    "resolution",
-    "elements",
-    "cycles_dr_run",
-    "vcr_m_s",
-    "vcr_diff_from_finest_m_s",
-    "dr",
-    "dr_diff_from_finest",
-    "wall_s_dr_run",
-    "wall_s_vcr",
-)
+from csrom.impact.accuracy_cost import TABLE_COLUMNS as COLUMNS
 
 
 def load(path: str | Path) -> tuple[dict | None, str | None]:

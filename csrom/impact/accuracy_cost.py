@@ -115,19 +115,23 @@ def accuracy_cost(
     }
 
 
+#: columns of the accuracy-cost table (CLI and dashboard)
+TABLE_COLUMNS = (
+    "resolution",
+    "elements",
+    "cycles_dr_run",
+    "vcr_m_s",
+    "vcr_diff_from_finest_m_s",
+    "dr",
+    "dr_diff_from_finest",
+    "wall_s_dr_run",
+    "wall_s_vcr",
+)
+
+
 def format_table(out: dict) -> str:
     """Markdown table of an ``accuracy_cost`` result."""
-    cols = [
-        "resolution",
-        "elements",
-        "cycles_dr_run",
-        "vcr_m_s",
-        "vcr_diff_from_finest_m_s",
-        "dr",
-        "dr_diff_from_finest",
-        "wall_s_dr_run",
-        "wall_s_vcr",
-    ]
+    cols = list(TABLE_COLUMNS)
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for r in out["levels"]:
         vals = []
