@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields, replace
 
+from csrom.impact.scene import _number
 from fe_core.errors import InputError
 from fe_core.materials.library import get_material, material_names
 
@@ -52,21 +53,6 @@ CONTINUOUS = (
 )
 #: categorical inputs
 CATEGORICAL = ("particle_material", "substrate_material", "morphology")
-
-
-def _check_number(name: str, value, lo, hi, lo_open, hi_open, unit: str) -> float:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if ok:
-        value = float(value)
-        ok = math.isfinite(value)
-        ok = ok and (value > lo if lo_open else value >= lo)
-        ok = ok and (value < hi if hi_open else value <= hi)
-    if not ok:
-        left = "(" if lo_open else "["
-        right = ")" if hi_open else "]"
-        hi_s = "inf" if math.isinf(hi) else f"{hi:g}"
-        raise InputError(WHERE, name, value, f"a number in {left}{lo:g}, {hi_s}{right} {unit}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -133,7 +119,7 @@ class Feedstock:
                 )
                 hi = get_material(mat).melt_temperature
                 unit = f"K (below the melting temperature of {mat})"
-            set_(name, _check_number(name, value, lo, hi, lo_open, hi_open, unit))
+            set_(name, _number(WHERE, name, value, lo, hi, lo_open, hi_open, " " + unit))
         if self.morphology != "ellipsoid" and self.aspect_ratio != 1.0:
             raise InputError(
                 WHERE, "aspect_ratio", self.aspect_ratio, f"1 for a {self.morphology} particle"
