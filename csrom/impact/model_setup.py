@@ -36,6 +36,13 @@ END_TIME_FACTOR = 1.0
 #: reach an aspect ratio of ~13 at 25 elements per radius, docs/meshing.md)
 MIN_SCALED_JACOBIAN = 0.1
 MAX_ASPECT_RATIO = 20.0
+#: inversion guard of impact runs (``SolverOptions.corner_jacobian_limit``): the jet elements of
+#: a fast impact fold slightly at a corner (scaled corner Jacobian down to about -0.05 in runs
+#: that end with a sound energy balance) while their centre Jacobian, the one a one-point hex
+#: uses, stays positive; tangling beyond -0.5 stops the run. Above about 930 m/s at 8 elements
+#: per radius the hourglass guard (10 % of the internal energy) stops the run first.
+#: docs/design.md "Guards".
+CORNER_JACOBIAN_LIMIT = -0.5
 
 
 @dataclass(frozen=True)
@@ -185,7 +192,11 @@ def build_model(
         extra["thermal"] = ThermalOptions(conduction=True)
     model = Model(
         bodies=bodies,
-        options=SolverOptions(end_time=end, history_interval=history_interval),
+        options=SolverOptions(
+            end_time=end,
+            history_interval=history_interval,
+            corner_jacobian_limit=CORNER_JACOBIAN_LIMIT,
+        ),
         symmetry_planes=sym,
         fixed=(FixedFace("substrate", 2, "min"),),
         contacts=(ContactPair("particle", "substrate"),),

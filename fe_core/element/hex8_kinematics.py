@@ -155,3 +155,39 @@ def corner_jacobians(xe, out):
         cy = xe[k, 1] - xe[a, 1]
         cz = xe[k, 2] - xe[a, 2]
         out[a] = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)
+
+
+@njit(cache=True)
+def min_scaled_corner_jacobian(xe):
+    """Smallest scaled corner Jacobian of a hex8 (-1..1; 1 for a cube).
+
+    ``det(a, b, c) / (|a| |b| |c|)`` of the three edge vectors at each corner (the mesh-quality
+    measure of ``fe_core.mesh.quality.scaled_jacobians``, Knupp 2000): <= 0 where the element
+    folds over at that corner, -1 for a corner turned fully inside out. A zero-length edge
+    gives -1 (collapsed).
+    """
+    nb = ((1, 3, 4), (2, 0, 5), (3, 1, 6), (0, 2, 7), (7, 5, 0), (4, 6, 1), (5, 7, 2), (6, 4, 3))
+    worst = 1.0
+    for a in range(8):
+        i, j, k = nb[a]
+        ax = xe[i, 0] - xe[a, 0]
+        ay = xe[i, 1] - xe[a, 1]
+        az = xe[i, 2] - xe[a, 2]
+        bx = xe[j, 0] - xe[a, 0]
+        by = xe[j, 1] - xe[a, 1]
+        bz = xe[j, 2] - xe[a, 2]
+        cx = xe[k, 0] - xe[a, 0]
+        cy = xe[k, 1] - xe[a, 1]
+        cz = xe[k, 2] - xe[a, 2]
+        det = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)
+        ln = np.sqrt(
+            (ax * ax + ay * ay + az * az)
+            * (bx * bx + by * by + bz * bz)
+            * (cx * cx + cy * cy + cz * cz)
+        )
+        sj = det / ln if ln > 0.0 else -1.0
+        if not sj >= -1.0:  # NaN coordinates count as collapsed
+            sj = -1.0
+        if sj < worst:
+            worst = sj
+    return worst

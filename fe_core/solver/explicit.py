@@ -362,13 +362,15 @@ class _Engine:
                 body=self._body_of_node(nd) if nd >= 0 else "?",
             )
         if check_jacobian:
-            e = first_inverted_element(self.x, self.asm.conn, self.flags)
+            lim = o.corner_jacobian_limit
+            e = first_inverted_element(self.x, self.asm.conn, self.flags, lim)
             if e >= 0:
-                raise _Guard(
-                    "inverted",
-                    "inverted element (non-positive corner Jacobian)",
-                    **self._where_elem(e),
+                what = (
+                    "non-positive corner Jacobian"
+                    if lim == 0.0
+                    else f"scaled corner Jacobian below {lim:g}"
                 )
+                raise _Guard("inverted", f"inverted element ({what})", **self._where_elem(e))
         if abs(rec["error"]) > o.energy_tolerance:
             raise _Guard(
                 "energy",

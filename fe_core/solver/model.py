@@ -221,6 +221,11 @@ class SolverOptions:
         Cycles between time-history samples and energy/NaN guards.
     jacobian_check_interval : int
         Cycles between full corner-Jacobian inversion checks.
+    corner_jacobian_limit : float
+        An element whose smallest scaled corner Jacobian (-1..1, 1 for a cube) is not above
+        this stops the run as inverted. 0 (default) stops at the first corner fold; a negative
+        value tolerates the mild corner folds of a one-point hex, whose forces use the centre
+        Jacobian only (a non-positive element volume always stops the run). docs/design.md.
     energy_tolerance : float
         Stop when |energy balance error| exceeds this fraction of the reference energy.
     hourglass_tolerance : float
@@ -239,6 +244,7 @@ class SolverOptions:
     hourglass_plastic_factor: float = 0.2
     history_interval: int = 10
     jacobian_check_interval: int = 50
+    corner_jacobian_limit: float = 0.0
     energy_tolerance: float = 0.05
     hourglass_tolerance: float = 0.10
     max_cycles: int = 2_000_000
@@ -258,6 +264,10 @@ class SolverOptions:
             )
         for name in ("bulk_linear", "bulk_quadratic", "hourglass_stiffness", "hourglass_viscosity"):
             _finite(w, name, getattr(self, name), 0.0, lo_open=False)
+        if not -1.0 <= self.corner_jacobian_limit < 1.0:
+            raise InputError(
+                w, "corner_jacobian_limit", self.corner_jacobian_limit, "-1 <= limit < 1"
+            )
         for name in ("history_interval", "jacobian_check_interval", "max_cycles"):
             val = getattr(self, name)
             if not isinstance(val, (int, np.integer)) or val < 1:

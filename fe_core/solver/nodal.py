@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from fe_core.element.hex8_kinematics import corner_jacobians
+from fe_core.element.hex8_kinematics import min_scaled_corner_jacobian
 from fe_core.materials.tables import specific_heat
 
 
@@ -70,24 +70,24 @@ def kinetic_energy(v, a, mass, dt_prev, dt_next):
 
 
 @njit(cache=True, parallel=True)
-def first_inverted_element(x, conn, flags):
-    """Index of the first element with a non-positive corner Jacobian, or -1."""
+def first_inverted_element(x, conn, flags, limit):
+    """Index of the first element whose smallest scaled corner Jacobian is not above ``limit``.
+
+    ``limit = 0`` flags every element folded at a corner; a negative limit tolerates the mild
+    corner folds a one-point hex carries (its forces use the centre Jacobian only) and flags
+    tangled ones. Returns -1 when there is none. ``flags`` is scratch of length
+    ``ceil(n_elems / 256)``.
+    """
     ne = conn.shape[0]
     nch = (ne + 255) // 256
     for c in prange(nch):
         xe = np.empty((8, 3))
-        cj = np.empty(8)
         flags[c] = -1
         for e in range(c * 256, min(ne, (c + 1) * 256)):
             for a in range(8):
                 for k in range(3):
                     xe[a, k] = x[conn[e, a], k]
-            corner_jacobians(xe, cj)
-            bad = False
-            for a in range(8):
-                if not cj[a] > 0.0:
-                    bad = True
-            if bad:
+            if not min_scaled_corner_jacobian(xe) > limit:
                 flags[c] = e
                 break
     for c in range(nch):

@@ -73,3 +73,42 @@ def test_completed_run_is_ok():
     res = run(_block_model(n=6, end_time=4e-9))
     assert res.ok and res.status == "completed"
     assert res.raise_for_status() is res
+
+
+def _folded_block(limit):
+    """A block at rest whose corner element is folded at its outer corner (scaled corner
+    Jacobian about -0.15 there, volume positive), translating rigidly: only the guard can act."""
+    from fe_core.mesh import HexMesh
+
+    xs = np.linspace(0.0, 2e-6, 3)
+    mesh = box_mesh(xs, xs, xs)
+    nodes = mesh.nodes.copy()
+    top = int(np.argmin(np.linalg.norm(nodes - 2e-6, axis=1)))
+    nodes[top] -= 0.36e-6
+    # a rigid translation: no strain, a constant kinetic energy as the audit reference
+    body = Body("block", HexMesh(nodes, mesh.elements), pure_aluminium(), velocity=(0.0, 0.0, -1.0))
+    opts = SolverOptions(end_time=1e-10, history_interval=5, corner_jacobian_limit=limit)
+    return Model(bodies=(body,), options=opts), nodes[mesh.elements[
+        int(np.flatnonzero((mesh.elements == top).any(axis=1))[0])]]
+
+
+def test_corner_jacobian_limit_decides_what_counts_as_inverted():
+    from fe_core.element.hex8_kinematics import min_scaled_corner_jacobian
+
+    model, xe = _folded_block(0.0)
+    sj = min_scaled_corner_jacobian(xe)
+    assert -0.5 < sj < 0.0
+    strict = run(model)
+    assert strict.status == "failed" and strict.failure["guard"] == "inverted"
+    assert "non-positive corner Jacobian" in strict.message
+    tolerant = run(_folded_block(-0.5)[0])
+    assert tolerant.ok, tolerant.message
+    res = run(_folded_block(sj + 0.01)[0])
+    assert res.failure["guard"] == "inverted" and "below" in res.message
+
+
+def test_corner_jacobian_limit_is_validated():
+    from fe_core.errors import InputError
+
+    with pytest.raises(InputError, match="corner_jacobian_limit"):
+        SolverOptions(end_time=1e-9, corner_jacobian_limit=1.0)

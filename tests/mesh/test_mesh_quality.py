@@ -97,3 +97,19 @@ def test_check_aspect_ratio():
         check_quality(mesh)
     assert err.value.field == "elements[0].aspect_ratio" and err.value.value == 30.0
     check_quality(mesh, max_aspect_ratio=30.0)
+
+
+def test_solver_guard_kernel_equals_mesh_quality_measure():
+    """The inversion guard (hex8_kinematics.min_scaled_corner_jacobian) measures what the mesh
+    check reports, including strongly folded elements (scale 0.3 folds about half of them)."""
+    from fe_core.element.hex8_kinematics import min_scaled_corner_jacobian
+
+    rng = np.random.default_rng(11)
+    xe_all = UNIT[None] + rng.normal(scale=0.3, size=(200, 8, 3))
+    got = np.array([min_scaled_corner_jacobian(xe) for xe in xe_all])
+    ref = np.array([_reference_scaled_jacobian(xe) for xe in xe_all])
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-14)
+    assert (got < 0).sum() > 20 and (got > 0).sum() > 20
+    collapsed = UNIT.copy()
+    collapsed[1] = collapsed[0]
+    assert min_scaled_corner_jacobian(collapsed) == -1.0
