@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -106,6 +107,58 @@ def _commands(q: dict, outputs: list[str], resolution: int | None) -> list[str]:
     return cmds
 
 
+class FEScene(Mapping):
+    """The FE scene that would settle a flagged prediction: a read-only mapping with keys
+    ``feedstock`` (the query's Feedstock fields), ``outputs`` (the FE outputs to run),
+    ``resolution`` (the models' fidelity), ``fe_supported`` and ``commands`` (the ``csrom``
+    command lines).
+
+    Built on first access from the batch's query columns: a large batch flags most of its rows,
+    and building 100,000 dicts and command lines nobody reads would be most of its cost.
+    ``dict(scene)`` gives a plain dict.
+    """
+
+    __slots__ = ("_cols", "_i", "_outputs", "_resolution", "_supported", "_dict")
+
+    def __init__(self, cols: dict, i: int, outputs: tuple, resolution, supported: bool):
+        self._cols, self._i = cols, i
+        self._outputs, self._resolution, self._supported = outputs, resolution, supported
+        self._dict = None
+
+    def _get(self) -> dict:
+        if self._dict is None:
+            i = self._i
+            q = {f: self._cols[f][i : i + 1].tolist()[0] for f in FIELDS}
+            if q["velocity_m_s"] != q["velocity_m_s"]:
+                q["velocity_m_s"] = None
+            outs = list(self._outputs)
+            self._dict = {
+                "feedstock": q,
+                "outputs": outs,
+                "resolution": self._resolution,
+                "fe_supported": self._supported,
+                "commands": _commands(q, outs, self._resolution) if self._supported else [],
+            }
+        return self._dict
+
+    def __getitem__(self, key):
+        return self._get()[key]
+
+    def __iter__(self):
+        return iter(self._get())
+
+    def __len__(self) -> int:
+        return 5
+
+    def __repr__(self) -> str:
+        return f"FEScene({self._get()!r})"
+
+    def to_dict(self) -> dict:
+        """A plain (JSON-ready) dict copy."""
+        d = self._get()
+        return {**d, "feedstock": dict(d["feedstock"]), "outputs": list(d["outputs"])}
+
+
 def evaluate(sset: SurrogateSet, cols: dict, tol: TrustTolerance) -> dict:
     """Predictions and trust for validated query columns (``query_columns``).
 
@@ -175,23 +228,23 @@ def evaluate(sset: SurrogateSet, cols: dict, tol: TrustTolerance) -> dict:
     res["reasons"] = reasons
     scenes: list = [None] * m
     flagged = np.flatnonzero(needs)
-    sub = {f: cols[f][flagged].tolist() for f in FIELDS}
-    for j, i in enumerate(flagged):
-        q = {f: sub[f][j] for f in FIELDS}
-        if q["velocity_m_s"] != q["velocity_m_s"]:
-            q["velocity_m_s"] = None
-        outs = [o for o in OUTPUTS if flags[o][i]] or [
-            o for o in OUTPUTS if o != "dr" or q["velocity_m_s"] is not None
-        ]
-        resolution = sset.resolution_.get(outs[0])
-        supported = not unsupported[i]
-        scenes[i] = {
-            "feedstock": q,
-            "outputs": outs,
-            "resolution": resolution,
-            "fe_supported": bool(supported),
-            "commands": _commands(q, outs, resolution) if supported else [],
-        }
+    if flagged.size:
+        names = tuple(OUTPUTS)
+        no_v = ~np.isfinite(cols["velocity_m_s"][flagged])
+        per_out = zip(*(flags[o][flagged].tolist() for o in names), strict=True)
+        table: dict = {}
+        rows = zip(
+            flagged.tolist(), per_out, no_v.tolist(), unsupported[flagged].tolist(), strict=True
+        )
+        for i, fl, nv, no_fe in rows:
+            key = (fl, nv)
+            outs_res = table.get(key)
+            if outs_res is None:
+                outs = tuple(o for o, f in zip(names, fl, strict=True) if f) or tuple(
+                    o for o in names if o != "dr" or not nv
+                )
+                outs_res = table[key] = (outs, sset.resolution_.get(outs[0]))
+            scenes[i] = FEScene(cols, i, outs_res[0], outs_res[1], not no_fe)
     res["fe_scene"] = scenes
     return res
 
@@ -231,6 +284,8 @@ def _plain(v):
         return None if math.isnan(v) else v
     if isinstance(v, np.bool_):
         return bool(v)
+    if isinstance(v, FEScene):
+        return v.to_dict()
     return v
 
 
@@ -252,4 +307,12 @@ def predict_one(query, models=None, tolerance: TrustTolerance | None = None) -> 
     return out
 
 
-__all__ = ["COLUMNS", "FIELDS", "TrustTolerance", "load_models", "predict", "predict_one"]
+__all__ = [
+    "COLUMNS",
+    "FIELDS",
+    "FEScene",
+    "TrustTolerance",
+    "load_models",
+    "predict",
+    "predict_one",
+]

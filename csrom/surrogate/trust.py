@@ -123,8 +123,10 @@ def check_domain(
                 f"differs from the only trained value {_fmt(lo, u)} for {label} "
                 "(the model has never seen it vary: no prediction)"
             )
-        for r in np.flatnonzero(out):
-            reasons[idx[r]].append(f"{spec.label}: {field} = {_fmt(X[r, j], u)} {tail}")
+        rows = np.flatnonzero(out)
+        unit = f" {u}" if u else ""
+        for i, x in zip(idx[rows].tolist(), X[rows, j].tolist(), strict=True):
+            reasons[i].append(f"{spec.label}: {field} = {x:.4g}{unit} {tail}")
     if use_hull and not hull.method.startswith("none"):
         inside = np.flatnonzero(~flag)
         if inside.size:
@@ -144,9 +146,12 @@ def check_std(
 ) -> np.ndarray:
     """Rows whose predictive std (output units, shape (k,)) exceeds ``limit``; adds reasons."""
     high = std > limit
-    for r in np.flatnonzero(high):
-        reasons[idx[r]].append(
-            f"{spec.label}: predictive std {_fmt(std[r], spec.unit)} is above the tolerance "
-            f"{_fmt(limit, spec.unit)}"
-        )
+    rows = np.flatnonzero(high)
+    if rows.size:
+        # plain floats and one f-string per row: this loop runs for most rows of a large batch
+        head = f"{spec.label}: predictive std "
+        unit = f" {spec.unit}" if spec.unit else ""
+        tail = f"{unit} is above the tolerance {_fmt(limit, spec.unit)}"
+        for i, x in zip(idx[rows].tolist(), std[rows].tolist(), strict=True):
+            reasons[i].append(f"{head}{x:.4g}{tail}")
     return high

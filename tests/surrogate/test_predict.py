@@ -175,3 +175,24 @@ def test_missing_models_folder(tmp_path):
     with pytest.raises(InputError) as e:
         predict({"diameter_um": 30.0}, tmp_path / "nothing")
     assert "csrom train" in str(e.value)
+
+
+def test_batch_fe_scene_is_a_lazy_mapping_equal_to_the_single_answer(sset, inside):
+    """Batch rows carry FEScene mappings (built on access); predict_one gives the same scene
+    as a plain, JSON-ready dict."""
+    from collections.abc import Mapping
+
+    from csrom.surrogate.predict import FEScene
+
+    qs = [dict(inside, diameter_um=120.0), dict(inside, diameter_um=130.0, velocity_m_s=None)]
+    batch = predict(qs, sset)
+    for i, q in enumerate(qs):
+        lazy = batch.fe_scene.iloc[i]
+        assert isinstance(lazy, FEScene) and isinstance(lazy, Mapping)
+        assert lazy._dict is None  # nothing built until read
+        one = predict_one(q, sset)["fe_scene"]
+        assert type(one) is dict and json.loads(json.dumps(one)) == one
+        assert dict(lazy) == one and lazy == one and lazy.to_dict() == one
+        assert set(lazy) == {"feedstock", "outputs", "resolution", "fe_supported", "commands"}
+    assert batch.fe_scene.iloc[1]["feedstock"]["velocity_m_s"] is None
+    assert all(c.startswith("csrom vcr") for c in batch.fe_scene.iloc[1]["commands"])
