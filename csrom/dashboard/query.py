@@ -40,13 +40,14 @@ WORDS = {
     "velocity_m_s": "impact velocity",
 }
 
-#: defaults of the form: a 25 um pure-Al sphere on pure Al, normal impact at 650 m/s, the
+#: defaults of the form: the 40 um pure-Al reference sphere of [CSF] on pure Al (inside the
+#: shipped Vcr and DR data), normal impact at 650 m/s, the
 #: particle preheated to 473 K (the temperature of the shipped DR design, so both surrogates
 #: answer), the substrate at 293 K
 DEFAULTS = {
     "particle_material": "pure_aluminium",
     "substrate_material": "pure_aluminium",
-    "diameter_um": 25.0,
+    "diameter_um": 40.0,
     "morphology": "sphere",
     "aspect_ratio": DEFAULT_ASPECT_RATIO,
     "orientation_deg": 0.0,

@@ -17,7 +17,7 @@ from csrom.dashboard.models import answer, load_set, sweep_range
 
 def test_parse_form_defaults_and_hidden_fields():
     q, err = query.parse_form({})
-    assert err is None and q["diameter_um"] == 25.0 and q["particle_material"] == "pure_aluminium"
+    assert err is None and q["diameter_um"] == 40.0 and q["particle_material"] == "pure_aluminium"
     q, _ = query.parse_form({"aspect_ratio": 3.0, "orientation_deg": 40.0})  # sphere hides both
     assert q["aspect_ratio"] == 1.0 and q["orientation_deg"] == 0.0
     q, _ = query.parse_form({"morphology": "ellipsoid", "aspect_ratio": 2, "orientation_deg": 30})
