@@ -28,12 +28,16 @@ OUTPUT_COLUMNS = {
 
 
 def bonding_parameters() -> dict:
-    """The default ``BondingParameters`` (the calibrated bonding model) as plain data."""
+    """The default ``BondingParameters`` (the calibrated bonding model) as plain data.
+
+    Fields at None (an optional refinement left off) are omitted, so adding such a field to
+    the model keeps the run keys of the data made without it.
+    """
     from dataclasses import asdict
 
     from csrom.impact.bonding import BondingParameters
 
-    return asdict(BondingParameters())
+    return {k: v for k, v in asdict(BondingParameters()).items() if v is not None}
 
 
 @dataclass(frozen=True)

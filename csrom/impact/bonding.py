@@ -76,6 +76,11 @@ class BondingParameters:
         analysis (both bodies); None keeps the material's value. With the linear evolution,
         a surface element is bondable once it has sheared ``sdeg_threshold * u_f`` past
         initiation (docs/validation.md).
+    damage_length_fraction : float or None
+        Damage characteristic length of the damage analysis as a fraction of the particle
+        radius (``ShearDamage.characteristic_length = fraction * D / 2`` in both bodies), making
+        the bondability criterion independent of the mesh; None (calibrated model) uses each
+        element's ``V / A_max`` as Abaqus does (docs/validation.md, "Damage length").
     """
 
     normal_strength: float = 150e6
@@ -97,8 +102,14 @@ class BondingParameters:
     #: sheared off by the longer jet slide of faster impacts and Vcr has no meaning above a
     #: narrow window (docs/validation.md section 4)
     retie: bool = True
+    damage_length_fraction: float | None = None
 
     def __post_init__(self) -> None:
+        fr = self.damage_length_fraction
+        if fr is not None and not (isinstance(fr, (int, float)) and 0.0 < fr <= 1.0):
+            raise InputError(
+                "BondingParameters", "damage_length_fraction", fr, "None or a number in (0, 1]"
+            )
         uf = self.displacement_at_failure
         if uf is not None and not (isinstance(uf, (int, float)) and 0.0 < uf <= 1e-3):
             raise InputError(
@@ -226,8 +237,12 @@ def simulate(
 
     out: dict = {"scene": scene.describe()}
     if bonding:
+        fr = params.damage_length_fraction
         m1, info = build_model(
-            scene, damage=True, displacement_at_failure=params.displacement_at_failure
+            scene,
+            damage=True,
+            displacement_at_failure=params.displacement_at_failure,
+            damage_length=None if fr is None else fr * 0.5 * scene.diameter,
         )
         r1 = run(m1, progress=prog("damage"))
         runs.append(_run_summary(r1, info, "damage"))

@@ -100,6 +100,7 @@ def build_model(
     history_interval: int = 10,
     end_time_scale: float = 1.0,
     displacement_at_failure: float | None = None,
+    damage_length: float | None = None,
     tie_ratio: int | None = SUBSTRATE_TIE_RATIO,
 ) -> tuple[Model, ModelInfo]:
     """The fe_core model of ``scene`` for one analysis.
@@ -118,6 +119,9 @@ def build_model(
         Cycles between history records.
     displacement_at_failure : float or None
         Overrides the materials' damage ``u_f`` (m) when ``damage`` is on.
+    damage_length : float or None
+        Overrides the materials' damage characteristic length (m) when ``damage`` is on (None:
+        the element length).
     tie_ratio : int or None
         Fine substrate box tied to a far field of ``tie_ratio`` times its size (default 2), or
         None for one conforming graded grid (``csrom.impact.meshing.substrate_mesh``).
@@ -158,11 +162,14 @@ def build_model(
     end = default_end_time(scene) * end_time_scale
     pmat = get_material(scene.particle_material)
     smat = get_material(scene.substrate_material)
-    if damage and displacement_at_failure is not None:
+    dmg_changes = {}
+    if displacement_at_failure is not None:
+        dmg_changes["displacement_at_failure"] = displacement_at_failure
+    if damage_length is not None:
+        dmg_changes["characteristic_length"] = damage_length
+    if damage and dmg_changes:
         pmat, smat = (
-            m.with_(
-                shear_damage=m.shear_damage.with_(displacement_at_failure=displacement_at_failure)
-            )
+            m.with_(shear_damage=m.shear_damage.with_(**dmg_changes))
             if m.shear_damage is not None
             else m
             for m in (pmat, smat)

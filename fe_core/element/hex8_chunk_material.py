@@ -64,6 +64,7 @@ from fe_core.materials.johnson_cook import (
     thermal_factor_with,
 )
 from fe_core.materials.packing import (
+    P_DMG_LENGTH,
     P_EPSDOT0,
     P_HAS_CP_TABLE,
     P_HAS_DAMAGE,
@@ -247,7 +248,9 @@ def chunk_damage(w, e0, nc, dt, elem_mat, params, dmg_theta, dmg_eps_lo, dmg_eps
             om_new, d_new = shear_damage_update(
                 params, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n, m,
                 w[R_TR, j], w[R_TR + 1, j], w[R_TR + 2, j], w[R_TR + 3, j], w[R_TR + 4, j],
-                w[R_TR + 5, j], w[R_P, j], deps, deps / dt, w[R_LE, j], omega[e], d_old,
+                w[R_TR + 5, j], w[R_P, j], deps, deps / dt,
+                params[m, P_DMG_LENGTH] if params[m, P_DMG_LENGTH] > 0.0 else w[R_LE, j],
+                omega[e], d_old,
             )
             omega[e] = om_new
             dmg[e] = d_new

@@ -221,7 +221,9 @@ class ShearDamage:
     Initiation indicator ``omega_s = int d eps_p / eps_s(theta_s, epsdot_p)``,
     ``theta_s = (q + k_s p) / tau_max``. After initiation (omega_s >= 1) the damage variable grows
     linearly in the plastic displacement accumulated after initiation,
-    ``dD = L_e d eps_p / displacement_at_failure``, capped at ``max_degradation``.
+    ``dD = L d eps_p / displacement_at_failure``, capped at ``max_degradation``; ``L`` is the
+    element's characteristic length ``V / A_max`` (Abaqus) unless ``characteristic_length`` fixes
+    it.
 
     Parameters
     ----------
@@ -239,6 +241,10 @@ class ShearDamage:
         Plastic displacement from initiation to D = 1 (m), > 0. Default 0.1 um (docs/materials.md).
     max_degradation : float
         Cap of D (-), in (0, 1].
+    characteristic_length : float
+        Length ``L`` (m) that turns plastic strain into plastic displacement, >= 0. 0 (default)
+        uses the element's ``V / A_max`` (Abaqus: the evolution then depends on the mesh); a
+        fixed value makes it mesh-independent (docs/validation.md, "Damage length").
     """
 
     k_s: float = 0.3
@@ -249,6 +255,7 @@ class ShearDamage:
     rate_dynamic: float = 250.0
     displacement_at_failure: float = DEFAULT_DISPLACEMENT_AT_FAILURE
     max_degradation: float = 0.99
+    characteristic_length: float = 0.0
 
     def __post_init__(self) -> None:
         w = "ShearDamage"
@@ -286,6 +293,11 @@ class ShearDamage:
             w, "max_degradation", self.max_degradation, lambda x: 0.0 < x <= 1.0, "in (0, 1]"
         )
         object.__setattr__(self, "max_degradation", dmax)
+        object.__setattr__(
+            self,
+            "characteristic_length",
+            _nonneg(w, "characteristic_length", self.characteristic_length),
+        )
 
     def with_(self, **changes: Any) -> ShearDamage:
         """Copy with some fields replaced (validated again)."""

@@ -52,7 +52,8 @@ P_DMG_DMAX = 22  # maximum degradation (-)
 P_DMG_RATE_LO = 23  # rate of the quasi-static fracture strain column (1/s)
 P_DMG_RATE_HI = 24  # rate of the dynamic fracture strain column (1/s)
 P_HAS_DAMAGE = 25  # 1.0 if the shear damage model is active
-N_PARAMS = 26
+P_DMG_LENGTH = 26  # damage characteristic length (m); 0: the element's V / A_max
+N_PARAMS = 27
 
 # ---- tables
 TAB_G = 0
@@ -207,5 +208,6 @@ def pack_materials(
             p[P_DMG_DMAX] = dmg.max_degradation
             p[P_DMG_RATE_LO] = dmg.rate_quasi_static
             p[P_DMG_RATE_HI] = dmg.rate_dynamic
+            p[P_DMG_LENGTH] = dmg.characteristic_length
             p[P_HAS_DAMAGE] = 1.0
     return MaterialArrays(params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n)

@@ -59,3 +59,29 @@ def test_bad_arguments():
         BondingParameters(sdeg_threshold=1.5)
     with pytest.raises(InputError):
         BondingParameters(normal_strength=-1.0)
+
+
+def test_damage_length_fraction_is_validated_and_off_by_default():
+    """The optional fixed damage length is off in the calibrated model and, being None, is left
+    out of the Vcr run keys (the shipped runs keep their keys)."""
+    from csrom.campaign.tasks import bonding_parameters
+    from csrom.impact.bonding import BondingParameters
+    from fe_core.errors import InputError
+
+    assert BondingParameters().damage_length_fraction is None
+    assert "damage_length_fraction" not in bonding_parameters()
+    assert BondingParameters(damage_length_fraction=0.125).damage_length_fraction == 0.125
+    for bad in (0.0, -0.1, 2.0, "x"):
+        with pytest.raises(InputError, match="damage_length_fraction"):
+            BondingParameters(damage_length_fraction=bad)
+
+
+def test_damage_length_reaches_both_bodies_of_the_damage_analysis():
+    from csrom.impact.model_setup import build_model
+
+    scene = Scene(diameter=40e-6, velocity=500.0, resolution=4)
+    m, _ = build_model(scene, damage=True, damage_length=2.5e-6)
+    for b in m.bodies:
+        assert b.material.shear_damage.characteristic_length == 2.5e-6
+    m, _ = build_model(scene, damage=True)
+    assert all(b.material.shear_damage.characteristic_length == 0.0 for b in m.bodies)
