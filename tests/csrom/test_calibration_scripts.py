@@ -1,0 +1,50 @@
+"""Smoke test of the calibration scripts' plumbing (benchmarks/calibration): arguments reach
+``BondingParameters`` and the search, and one JSON line comes out. The FE search itself is
+replaced (each real search is minutes of FE; the scripts' physics is csrom.api's)."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2] / "benchmarks" / "calibration"
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _fake_search(calls):
+    def search(scene, mode, params, hint):
+        calls.append((scene, mode, params, hint))
+        return {"vcr_m_s": 500.0, "runs": [{"velocity_m_s": 500.0, "bonded": True}], "wall_s": 1.0}
+
+    return search
+
+
+@pytest.mark.parametrize(
+    ("script", "argv", "check"),
+    [
+        (
+            "damage_length",
+            ["12", "0.125", "40", "2e-4"],
+            lambda p: p.damage_length_fraction == 0.125 and p.displacement_at_failure == 2e-4,
+        ),
+        ("sensitivity", ["40", "8", "strength=75e6"], lambda p: p.normal_strength == 75e6),
+        ("sensitivity", ["40", "8", "fracture_energy=500"], lambda p: p.fracture_energy_shear == 500),
+    ],
+)
+def test_script_passes_parameters_and_prints_json(script, argv, check, monkeypatch, capsys):
+    mod = _load(script)
+    calls = []
+    monkeypatch.setattr(mod, "critical_velocity", _fake_search(calls))
+    mod.main(argv)
+    rec = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert rec["vcr_m_s"] == 500.0 and rec["velocities"] == [500.0]
+    scene, mode, params, hint = calls[0]
+    assert mode == "bisect" and hint == 525.0 and scene.diameter == pytest.approx(40e-6)
+    assert check(params)
