@@ -35,7 +35,11 @@ def _fake_search(calls):
             lambda p: p.damage_length_fraction == 0.125 and p.displacement_at_failure == 2e-4,
         ),
         ("sensitivity", ["40", "8", "strength=75e6"], lambda p: p.normal_strength == 75e6),
-        ("sensitivity", ["40", "8", "fracture_energy=500"], lambda p: p.fracture_energy_shear == 500),
+        (
+            "sensitivity",
+            ["40", "8", "fracture_energy=500"],
+            lambda p: p.fracture_energy_shear == 500,
+        ),
     ],
 )
 def test_script_passes_parameters_and_prints_json(script, argv, check, monkeypatch, capsys):
