@@ -5,6 +5,7 @@ import time
 import streamlit as st
 
 from csrom.dashboard import config, plots, ui
+from csrom.dashboard.gallery import gallery_sections
 from csrom.dashboard.jobs import nearest_section
 from csrom.dashboard.models import answer
 from csrom.dashboard.query import answer_text
@@ -91,16 +92,16 @@ with left:
         st.caption("P(bond) = P(v > Vcr): the particle bonds to the right of the rise")
 with right:
     st.subheader("Mid cross-section (PEEQ) of the nearest FE run")
-    sec = nearest_section(q, config.app_runs_dir())
+    sec = nearest_section(q, config.app_runs_dir(), gallery_sections(config.data_root()))
     if sec is None:
         st.info(
-            "Cross-sections are kept for FE runs made from this app (Run FE now); the "
-            "training store keeps numbers only. No app run of this material pair yet."
+            "Cross-sections are kept for FE runs made from this app (Run FE now) and for the "
+            "training runs of the gallery (`csrom gallery`); none for this material pair yet."
         )
     else:
         fs = sec["feedstock"]
         st.image(
             sec["png"],
-            caption=f"app run {sec['job']}: {fs['diameter_um']:g} um at "
+            caption=f"{sec['source']}: {fs['diameter_um']:g} um at "
             f"{fs['velocity_m_s']:g} m/s, {fs['particle_temperature_K']:g} K",
         )

@@ -40,6 +40,17 @@ def _cmd_app(args: argparse.Namespace) -> int:
     return int(run_app(port=args.port, headless=args.headless))
 
 
+def _cmd_gallery(args: argparse.Namespace) -> int:
+    from csrom.dashboard.gallery import make_gallery
+
+    out = make_gallery(args.data, n=args.n, progress=None if args.json else print)
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"{len(out['sections'])} sections in {args.data}/sections ({out['added']} made now)")
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
     from csrom.demo import run_demo
 
@@ -230,6 +241,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="do not open a browser (default: headless when not run from a terminal)",
     )
     ap.set_defaults(func=_cmd_app)
+
+    g = sub.add_parser(
+        "gallery", help="re-run a spread of the store's DR runs and keep their cross-sections"
+    )
+    g.add_argument("--data", default="training_data", help="training store (default training_data)")
+    g.add_argument("--n", type=int, default=12, help="runs in the gallery (default 12)")
+    g.add_argument("--json", action="store_true")
+    g.set_defaults(func=_cmd_gallery)
 
     d = sub.add_parser("demo", help="run a demonstration particle impact and print its summary")
     d.add_argument("--resolution", type=int, default=8, help="elements per particle radius")

@@ -186,29 +186,45 @@ def _distance(a: dict, b: dict) -> float:
     return d
 
 
-def nearest_section(query: dict, runs_dir: str | Path) -> dict | None:
-    """The PEEQ cross-section of the app FE run nearest to ``query`` (same material pair).
+def nearest_section(
+    query: dict, runs_dir: str | Path, gallery: list[dict] | None = None
+) -> dict | None:
+    """The PEEQ cross-section of the FE run nearest to ``query`` (same material pair and
+    morphology): app runs in ``runs_dir`` and the training-run gallery entries
+    (``csrom.dashboard.gallery.gallery_sections``).
 
     Returns
     -------
     dict or None
-        ``png`` (path), ``feedstock`` (of that run, with its velocity), ``job`` (id),
-        ``distance`` (relative, summed over diameter, temperature, angle, velocity).
+        ``png`` (path), ``feedstock`` (of that run, with its velocity), ``job`` (app job id or
+        None), ``source`` ("app run <id>" or "training run <key>"), ``distance`` (relative,
+        summed over diameter, temperature, angle, velocity).
     """
-    best = None
+    cands = []
     for st in list_jobs(runs_dir):
         res = st.get("result") or {}
         for sec in res.get("sections", []):
-            fs = sec.get("feedstock") or {}
-            if not Path(sec.get("png", "")).is_file():
-                continue
-            same = all(
-                fs.get(k) == query.get(k)
-                for k in ("particle_material", "substrate_material", "morphology")
-            )
-            if not same:
-                continue
-            dist = _distance(query, fs)
-            if best is None or dist < best["distance"]:
-                best = {"png": sec["png"], "feedstock": fs, "job": st["id"], "distance": dist}
+            cands.append((sec, st["id"], f"app run {st['id']}"))
+    for sec in gallery or []:
+        cands.append((sec, None, f"training run {str(sec.get('key', ''))[:12]}"))
+    best = None
+    for sec, job, source in cands:
+        fs = sec.get("feedstock") or {}
+        if not Path(sec.get("png", "")).is_file():
+            continue
+        same = all(
+            fs.get(k) == query.get(k)
+            for k in ("particle_material", "substrate_material", "morphology")
+        )
+        if not same:
+            continue
+        dist = _distance(query, fs)
+        if best is None or dist < best["distance"]:
+            best = {
+                "png": sec["png"],
+                "feedstock": fs,
+                "job": job,
+                "source": source,
+                "distance": dist,
+            }
     return best
