@@ -41,6 +41,9 @@ def vcr_vs_diameter(query: dict, sset: SurrogateSet, n: int = N) -> pd.DataFrame
     lo, hi = sweep_range(
         sset, "vcr", category(query), "diameter_um", query["diameter_um"], (10, 80), DIAMETER_HARD
     )
+    # the schema wants the oxide shell thinner than a tenth of the diameter: the curve starts
+    # where the query's oxide is allowed (the query itself satisfies it, so lo stays below hi)
+    lo = max(lo, 10.0 * float(query.get("oxide_thickness_um") or 0.0) * (1.0 + 1e-6))
     q = dict(query, velocity_m_s=None)
     df = sweep(q, sset, "diameter_um", np.linspace(lo, hi, n))
     return _curve(df, "diameter_um", ("vcr_m_s", "vcr_lo_m_s", "vcr_hi_m_s"))

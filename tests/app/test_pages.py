@@ -71,7 +71,7 @@ def test_query_page_unsupported_morphology(shared_store):
     ("field", "value", "words"),
     [
         ("diameter_um", -3.0, "Diameter (um): -3 is not allowed"),
-        ("oxide_thickness_um", 3.0, "less than a tenth of the diameter"),
+        ("oxide_thickness_um", 5.0, "less than a tenth of the diameter"),
         ("particle_temperature_K", 2000.0, "below the melting temperature"),
         ("velocity_m_s", 0.0, "Impact velocity (m/s): 0 is not allowed"),
     ],
@@ -80,6 +80,14 @@ def test_bad_input_is_a_message_not_a_traceback(shared_store, field, value, word
     at = set_number(page("home"), field, value)
     assert at.error and words in at.error[0].value
     assert not at.metric
+
+
+def test_thick_oxide_keeps_the_diameter_sweep_inside_the_schema(shared_store):
+    """A 3 um oxide is allowed on the 40 um default particle but not below 30 um: the Vcr curve
+    over diameter starts there instead of failing on its small-diameter rows."""
+    at = set_number(page("home"), "oxide_thickness_um", 3.0)
+    assert not at.error
+    assert any("oxide" in w.value for w in at.warning)  # fe_core cannot simulate it yet
 
 
 def test_no_models_message(empty_store):
