@@ -135,59 +135,59 @@ def max_face_area(xe):
     return np.sqrt(amax)
 
 
+#: For each corner: its neighbours along xi, eta, zeta (mirrored on the + side), ordered so that a
+#: regular element gives a right-handed, positive triple.
+CORNER_NB = ((1, 3, 4), (2, 0, 5), (3, 1, 6), (0, 2, 7), (7, 5, 0), (4, 6, 1), (5, 7, 2), (6, 4, 3))
+
+
+@njit(cache=True, inline="always")
+def _corner_triple(xe, a):
+    """Triple product of the three edges leaving corner ``a`` (m^3) and their squared lengths."""
+    i, j, k = CORNER_NB[a]
+    ax = xe[i, 0] - xe[a, 0]
+    ay = xe[i, 1] - xe[a, 1]
+    az = xe[i, 2] - xe[a, 2]
+    bx = xe[j, 0] - xe[a, 0]
+    by = xe[j, 1] - xe[a, 1]
+    bz = xe[j, 2] - xe[a, 2]
+    cx = xe[k, 0] - xe[a, 0]
+    cy = xe[k, 1] - xe[a, 1]
+    cz = xe[k, 2] - xe[a, 2]
+    det = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)
+    return (
+        det,
+        ax * ax + ay * ay + az * az,
+        bx * bx + by * by + bz * bz,
+        cx * cx + cy * cy + cz * cz,
+    )
+
+
 @njit(cache=True)
 def corner_jacobians(xe, out):
     """Determinant of the Jacobian at the 8 corners (m^3 per unit natural volume), written to out[8].
 
     A non-positive value means the element is inverted or collapsed at that corner.
     """
-    # Edge vectors from each corner along xi, eta, zeta, oriented so a regular element is positive.
-    nb = ((1, 3, 4), (2, 0, 5), (3, 1, 6), (0, 2, 7), (7, 5, 0), (4, 6, 1), (5, 7, 2), (6, 4, 3))
     for a in range(8):
-        i, j, k = nb[a]
-        ax = xe[i, 0] - xe[a, 0]
-        ay = xe[i, 1] - xe[a, 1]
-        az = xe[i, 2] - xe[a, 2]
-        bx = xe[j, 0] - xe[a, 0]
-        by = xe[j, 1] - xe[a, 1]
-        bz = xe[j, 2] - xe[a, 2]
-        cx = xe[k, 0] - xe[a, 0]
-        cy = xe[k, 1] - xe[a, 1]
-        cz = xe[k, 2] - xe[a, 2]
-        out[a] = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)
+        out[a] = _corner_triple(xe, a)[0]
 
 
 @njit(cache=True)
-def min_scaled_corner_jacobian(xe):
+def min_scaled_corner_jacobian(xe, collapsed=-1.0):
     """Smallest scaled corner Jacobian of a hex8 (-1..1; 1 for a cube).
 
-    ``det(a, b, c) / (|a| |b| |c|)`` of the three edge vectors at each corner (the mesh-quality
-    measure of ``fe_core.mesh.quality.scaled_jacobians``, Knupp 2000): <= 0 where the element
-    folds over at that corner, -1 for a corner turned fully inside out. A zero-length edge
-    gives -1 (collapsed).
+    ``det(a, b, c) / (|a| |b| |c|)`` of the three edge vectors at each corner (Knupp 2000; the
+    measure of ``fe_core.mesh.quality.scaled_jacobians`` and of the solver's inversion guard):
+    <= 0 where the element folds over at that corner, -1 for a corner turned fully inside out.
+    A corner with a zero-length edge (or NaN coordinates) counts as ``collapsed``.
     """
-    nb = ((1, 3, 4), (2, 0, 5), (3, 1, 6), (0, 2, 7), (7, 5, 0), (4, 6, 1), (5, 7, 2), (6, 4, 3))
     worst = 1.0
     for a in range(8):
-        i, j, k = nb[a]
-        ax = xe[i, 0] - xe[a, 0]
-        ay = xe[i, 1] - xe[a, 1]
-        az = xe[i, 2] - xe[a, 2]
-        bx = xe[j, 0] - xe[a, 0]
-        by = xe[j, 1] - xe[a, 1]
-        bz = xe[j, 2] - xe[a, 2]
-        cx = xe[k, 0] - xe[a, 0]
-        cy = xe[k, 1] - xe[a, 1]
-        cz = xe[k, 2] - xe[a, 2]
-        det = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)
-        ln = np.sqrt(
-            (ax * ax + ay * ay + az * az)
-            * (bx * bx + by * by + bz * bz)
-            * (cx * cx + cy * cy + cz * cz)
-        )
-        sj = det / ln if ln > 0.0 else -1.0
-        if not sj >= -1.0:  # NaN coordinates count as collapsed
-            sj = -1.0
+        det, la, lb, lc = _corner_triple(xe, a)
+        ln = np.sqrt(la * lb * lc)
+        sj = det / ln if ln > 0.0 else collapsed
+        if not sj >= -1.0:  # NaN
+            sj = collapsed
         if sj < worst:
             worst = sj
     return worst

@@ -9,14 +9,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from fe_core.element.hex8_kinematics import max_face_area, volume_gradient
-
-# For each corner a: the three neighbours along +xi, +eta, +zeta (or their mirror for corners on
-# the + side), ordered so that a regular element gives a right-handed triple. Same table as
-# ``hex8_kinematics.corner_jacobians``.
-CORNER_NEIGHBOURS = np.array(
-    [[1, 3, 4], [2, 0, 5], [3, 1, 6], [0, 2, 7], [7, 5, 0], [4, 6, 1], [5, 7, 2], [6, 4, 3]],
-    dtype=np.int64,
+from fe_core.element.hex8_kinematics import (
+    max_face_area,
+    min_scaled_corner_jacobian,
+    volume_gradient,
 )
 
 # The 12 edges of the hexahedron as node pairs.
@@ -59,40 +55,20 @@ def characteristic_lengths_kernel(nodes, elements, out):
 
 
 @njit(cache=True)
-def scaled_jacobians_kernel(nodes, elements, nb, out):
-    """Minimum over the 8 corners of det(unit edge vectors) into ``out (ne,)``.
+def scaled_jacobians_kernel(nodes, elements, out):
+    """Minimum over the 8 corners of det(unit edge vectors) into ``out (ne,)``
+    (``hex8_kinematics.min_scaled_corner_jacobian``).
 
     A zero-length edge gives 0 (degenerate), so such elements are reported as bad, not as NaN.
     """
-    v = np.empty((3, 3))
+    xe = np.empty((8, 3))
     for e in range(elements.shape[0]):
-        worst = 1.0e300
         for a in range(8):
-            p = elements[e, a]
-            ok = True
-            for m in range(3):
-                q = elements[e, nb[a, m]]
-                dx = nodes[q, 0] - nodes[p, 0]
-                dy = nodes[q, 1] - nodes[p, 1]
-                dz = nodes[q, 2] - nodes[p, 2]
-                ln = np.sqrt(dx * dx + dy * dy + dz * dz)
-                if ln == 0.0:
-                    ok = False
-                    break
-                v[m, 0] = dx / ln
-                v[m, 1] = dy / ln
-                v[m, 2] = dz / ln
-            if ok:
-                d = (
-                    v[0, 0] * (v[1, 1] * v[2, 2] - v[1, 2] * v[2, 1])
-                    - v[0, 1] * (v[1, 0] * v[2, 2] - v[1, 2] * v[2, 0])
-                    + v[0, 2] * (v[1, 0] * v[2, 1] - v[1, 1] * v[2, 0])
-                )
-            else:
-                d = 0.0
-            if d < worst:
-                worst = d
-        out[e] = worst
+            n = elements[e, a]
+            xe[a, 0] = nodes[n, 0]
+            xe[a, 1] = nodes[n, 1]
+            xe[a, 2] = nodes[n, 2]
+        out[e] = min_scaled_corner_jacobian(xe, 0.0)
 
 
 @njit(cache=True)

@@ -6,7 +6,6 @@ import numpy as np
 
 from fe_core.errors import InputError
 from fe_core.mesh._kernels import (
-    CORNER_NEIGHBOURS,
     HEX_EDGES,
     aspect_ratios_kernel,
     scaled_jacobians_kernel,
@@ -41,7 +40,7 @@ def scaled_jacobians(nodes: np.ndarray, elements: np.ndarray) -> np.ndarray:
     """
     nodes, elements = _flat(nodes, elements)
     out = np.empty(elements.shape[0])
-    scaled_jacobians_kernel(nodes, elements, CORNER_NEIGHBOURS, out)
+    scaled_jacobians_kernel(nodes, elements, out)
     return out
 
 
