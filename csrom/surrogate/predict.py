@@ -119,6 +119,7 @@ class FEScene(Mapping):
     """
 
     __slots__ = ("_cols", "_i", "_outputs", "_resolution", "_supported", "_dict")
+    _KEYS = ("feedstock", "outputs", "resolution", "fe_supported", "commands")
 
     def __init__(self, cols: dict, i: int, outputs: tuple, resolution, supported: bool):
         self._cols, self._i = cols, i
@@ -127,10 +128,7 @@ class FEScene(Mapping):
 
     def _get(self) -> dict:
         if self._dict is None:
-            i = self._i
-            q = {f: self._cols[f][i : i + 1].tolist()[0] for f in FIELDS}
-            if q["velocity_m_s"] != q["velocity_m_s"]:
-                q["velocity_m_s"] = None
+            q = row_dict(self._cols, self._i)
             outs = list(self._outputs)
             self._dict = {
                 "feedstock": q,
@@ -148,7 +146,7 @@ class FEScene(Mapping):
         return iter(self._get())
 
     def __len__(self) -> int:
-        return 5
+        return len(self._KEYS)
 
     def __repr__(self) -> str:
         return f"FEScene({self._get()!r})"
