@@ -44,7 +44,8 @@ def _set_numba_threads(n) -> int | None:
     return int(numba.get_num_threads())
 
 
-def _scene(params: dict, fidelity: dict):
+def scene_from_run(params: dict, fidelity: dict):
+    """The Scene of a run from its manifest ``params`` (Feedstock dict) and ``fidelity``."""
     from csrom.feedstock import Feedstock
 
     extra = {}
@@ -114,7 +115,7 @@ def run_task(payload: dict) -> dict:
         from fe_core.errors import SimulationFailed
 
         try:
-            scene = _scene(payload["params"], payload["fidelity"])
+            scene = scene_from_run(payload["params"], payload["fidelity"])
             if payload["output"] == "vcr":
                 outputs, detail, error = _run_vcr(scene, payload["fidelity"], payload.get("hint"))
             else:

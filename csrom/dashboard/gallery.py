@@ -13,6 +13,7 @@ import json
 import os
 import shutil
 import tempfile
+from contextlib import closing
 from pathlib import Path
 
 import numpy as np
@@ -86,9 +87,8 @@ def make_gallery(root: str | Path, n: int = 12, progress=None) -> dict:
     dict
         ``sections`` (entries), ``added`` (runs made now).
     """
-    from csrom.campaign.results import feedstock_fields, load_results
-    from csrom.feedstock import Feedstock
-    from csrom.impact.bonding import simulate
+    from csrom.campaign import manifest
+    from csrom.campaign.results import load_results
     from fe_core.errors import InputError
 
     if not isinstance(n, int) or n < 1:
@@ -101,17 +101,33 @@ def make_gallery(root: str | Path, n: int = 12, progress=None) -> dict:
         {k: v for k, v in e.items() if k != "png"} | {"png": Path(e["png"]).name}
         for e in gallery_sections(root)
     ]
+    with closing(manifest.connect(root, create=False)) as conn:
+        added = _add_sections(df, n, conn, folder, entries, progress)
+    return {"sections": gallery_sections(root), "added": added}
+
+
+def _add_sections(df, n, conn, folder: Path, entries: list, progress) -> int:
+    """Run the spread runs missing from ``entries`` (appended, index rewritten after each);
+    returns how many were added."""
+    from csrom.campaign import manifest
+    from csrom.campaign.execute import scene_from_run
+    from csrom.impact.bonding import simulate
+    from fe_core.errors import InputError
+
     have = {e["key"] for e in entries}
-    fields = feedstock_fields()
     added = 0
     for pos in spread(df, n):
         row = df.iloc[pos]
         key = str(row["key"])
         if key in have:
             continue
-        fs = {f: (None if pd.isna(row[f]) else row[f]) for f in fields}
-        fs = {k: (v.item() if hasattr(v, "item") else v) for k, v in fs.items()}
-        scene = Feedstock.from_dict(fs).to_scene(int(row["resolution"]))
+        # the run exactly as the campaign ran it: its manifest Feedstock and fidelity
+        runs = manifest.rows(conn, "key = ?", (key,))
+        if not runs:
+            raise InputError("make_gallery", "key", key, "a run of the store's manifest")
+        run = runs[0]
+        fs, fidelity = json.loads(run["params"]), json.loads(run["fidelity"])
+        scene = scene_from_run(fs, fidelity)
         with tempfile.TemporaryDirectory(dir=folder) as tmp:
             out = simulate(scene, bonding=False, out_dir=tmp)
             name = f"{key[:16]}.png"
@@ -120,7 +136,7 @@ def make_gallery(root: str | Path, n: int = 12, progress=None) -> dict:
             {
                 "key": key,
                 "feedstock": fs,
-                "resolution": int(row["resolution"]),
+                "resolution": int(fidelity["resolution"]),
                 "dr": float(out["dr"]),
                 "dr_store": float(row["dr"]),
                 "png": name,
@@ -134,4 +150,4 @@ def make_gallery(root: str | Path, n: int = 12, progress=None) -> dict:
                 f"section {len(entries)}: {fs['diameter_um']:g} um at {fs['velocity_m_s']:g} m/s "
                 f"(DR {out['dr']:.4f}, store {float(row['dr']):.4f})"
             )
-    return {"sections": gallery_sections(root), "added": added}
+    return added
