@@ -1,6 +1,6 @@
 """Element pass of the explicit solver: one-point hex8 with Flanagan-Belytschko hourglass control.
 
-For every element (parallel over chunks, no shared writes):
+For every element (parallel over blocks of chunks, no shared writes: see the last point below):
 
 1. velocity gradient ``L = sum_I v_I (x) B_I`` with the mean gradient evaluated in the mid-step
    configuration ``x^{n+1/2} = x^{n+1} - dt/2 v^{n+1/2}`` (so a rigid rotation gives D = 0 exactly);
@@ -25,6 +25,13 @@ Implementation (why it looks like this: the element pass is the cost of the code
   is a loop over the columns, so that LLVM vectorises it across elements (AVX2: four elements
   per instruction). The scratch has a compile-time shape and is allocated once per block of
   chunks; the blocks are the parallel loop.
+- Each element adds its nodal forces straight into the nodal force array. Blocks of
+  ``BLOCK_ELEMENTS`` consecutive elements are coloured so that no two blocks of one colour share
+  a node (``fe_core.solver.topology.element_block_phases``); the colours are run one after the
+  other (phases) and the blocks of a phase in parallel, so no two threads add into one node. This
+  replaced a per-element-corner force array and a separate nodal gather, which moved 21 MB per
+  100k elements and cycle; the sum at each node is taken in a fixed order (phase, then element),
+  the same for any number of threads.
 - Kinematics and forces work in the Walsh basis of the element (``hex8_walsh``): volume
   gradients, velocity gradient, hourglass rates and nodal forces are short sums over the Walsh
   coefficients instead of sums over nodes (``hex8_chunk``).
@@ -85,6 +92,7 @@ from fe_core.materials.packing import P_CP, P_G0, P_HAS_CP_TABLE, P_HAS_G_TABLE
 
 # chunks are grouped in blocks that share one scratch allocation (parallel over blocks)
 CHUNKS_PER_BLOCK = 16
+BLOCK_ELEMENTS = CHUNKS_PER_BLOCK * CHUNK
 
 # Column layout of the per-element option vector passed to the kernel.
 OPT_Q1 = 0  # linear bulk viscosity b1
@@ -100,7 +108,7 @@ def element_pass(
     x, v, conn, dt, opts, do_damage,
     elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n,
     s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc, l_char,
-    e_hg, e_visc, e_plastic, f_elem, dt_elem,
+    e_hg, e_visc, e_plastic, blk_elem, phase_ptr, phase_blocks, f, dt_elem,
 ):
     """Update every element from t_n to t_{n+1} and compute its nodal forces.
 
@@ -138,61 +146,83 @@ def element_pass(
         Out: characteristic length V / A_max (m).
     e_hg, e_visc, e_plastic : (ne,) float64
         Accumulated hourglass work, bulk-viscous work and plastic dissipation (J), in/out.
-    f_elem : (ne, 8, 3) float64
-        Out: force on each element node (N) (internal + hourglass, sign: acting on the node).
+    blk_elem : (nb + 1,) int64
+        Element ranges of the blocks: block b is ``[blk_elem[b], blk_elem[b + 1])``, each a
+        multiple of ``CHUNK`` long except the last.
+    phase_ptr : (n_phases + 1,) int64, phase_blocks : (nb,) int64
+        The blocks of phase k are ``phase_blocks[phase_ptr[k]:phase_ptr[k + 1]]``; blocks of one
+        phase share no node (``fe_core.solver.topology.element_block_phases``).
+    f : (n, 3) float64
+        Out: nodal forces (N), internal + hourglass, acting on the nodes (zeroed first).
     dt_elem : (ne,) float64
         Out: stable time step of each element (s); ``-1`` flags a non-positive volume.
     """
-    ne = conn.shape[0]
-    nchunks = (ne + CHUNK - 1) // CHUNK
-    nblocks = max(1, nchunks // CHUNKS_PER_BLOCK)
     q1 = opts[OPT_Q1]
     q2 = opts[OPT_Q2]
     c_stiff = opts[OPT_HG_STIFF]
     c_visc = opts[OPT_HG_VISC]
     hg_plastic = opts[OPT_HG_PLASTIC]
     hg_on = c_stiff > 0.0 or c_visc > 0.0
-    for blk in prange(nblocks):
-        w = np.zeros((N_ROWS, CHUNK))
-        for c in range(blk * nchunks // nblocks, (blk + 1) * nchunks // nblocks):
-            e0 = c * CHUNK
-            nc = min(CHUNK, ne - e0)
-            tables = _gather(w, e0, nc, hg_on, x, v, conn, elem_mat, elem_mass, params, s, p,
-                             e_int, vol, eps_p, temp, dmg, hg_q, hg_f, q_visc)
-            if tables:
-                chunk_tables(w, e0, nc, elem_mat, params, tab_t, tab_v, tab_n)
-            chunk_kinematics(w, dt)
-            if hg_on:
-                chunk_v23(w)
-                chunk_v23_fix(w, nc)
-            # constitutive update, one material at a time (the padding columns of the last chunk
-            # repeat its last element); a chunk of one material, the usual case, has constant
-            # loop bounds (which the vectoriser needs to tell the scratch rows apart)
-            m = elem_mat[e0]
-            j1 = 1
-            while j1 < nc and elem_mat[e0 + j1] == m:
-                j1 += 1
-            if j1 == nc:
-                chunk_constitutive(w, 0, CHUNK, nc, dt, _material(params, m))
-            else:
-                j0 = 0
-                while j0 < nc:
-                    m = elem_mat[e0 + j0]
-                    j1 = j0 + 1
-                    while j1 < nc and elem_mat[e0 + j1] == m:
-                        j1 += 1
-                    chunk_constitutive(w, j0, CHUNK if j1 == nc else j1, j1, dt,
-                                       _material(params, m))
-                    j0 = j1
-            if do_damage:
-                chunk_damage(w, e0, nc, dt, elem_mat, params, dmg_theta, dmg_eps_lo, dmg_eps_hi,
-                             dmg_n, omega, dmg)
-            chunk_viscosity_dt(w, q1, q2)
-            if hg_on:
-                chunk_hourglass(w, dt, c_stiff, c_visc, hg_plastic)
-            chunk_nodal_forces(w, hg_on)
-            _scatter(w, e0, nc, dt, hg_on, s, p, e_int, vol, eps_p, epsdot_p, temp, hg_q, hg_f,
-                     q_visc, l_char, e_hg, e_visc, e_plastic, f_elem, dt_elem)
+    f[:] = 0.0
+    for ph in range(phase_ptr.shape[0] - 1):
+        for ib in prange(phase_ptr[ph], phase_ptr[ph + 1]):
+            blk = phase_blocks[ib]
+            _block(blk_elem[blk], blk_elem[blk + 1], x, v, conn, dt, do_damage, q1, q2, c_stiff,
+                   c_visc, hg_plastic, hg_on, elem_mat, elem_mass, params, tab_t, tab_v, tab_n,
+                   dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p,
+                   temp, omega, dmg, hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f,
+                   dt_elem)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _block(eb0, eb1, x, v, conn, dt, do_damage, q1, q2, c_stiff, c_visc, hg_plastic, hg_on,
+           elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi,
+           dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc, l_char,
+           e_hg, e_visc, e_plastic, f, dt_elem):
+    """The chunks of the elements ``[eb0, eb1)``, their forces added into ``f``.
+
+    A called function, not inlined into the parallel loop (numba cannot inline a call of this
+    many arguments there); its array arguments are reference-counted once per block of
+    ``BLOCK_ELEMENTS`` elements, well under 1 ns per element."""
+    w = np.zeros((N_ROWS, CHUNK))
+    for e0 in range(eb0, eb1, CHUNK):
+        nc = min(CHUNK, eb1 - e0)
+        tables = _gather(w, e0, nc, hg_on, x, v, conn, elem_mat, elem_mass, params, s, p,
+                         e_int, vol, eps_p, temp, dmg, hg_q, hg_f, q_visc)
+        if tables:
+            chunk_tables(w, e0, nc, elem_mat, params, tab_t, tab_v, tab_n)
+        chunk_kinematics(w, dt)
+        if hg_on:
+            chunk_v23(w)
+            chunk_v23_fix(w, nc)
+        # constitutive update, one material at a time (the padding columns of the last chunk
+        # repeat its last element); a chunk of one material, the usual case, has constant
+        # loop bounds (which the vectoriser needs to tell the scratch rows apart)
+        m = elem_mat[e0]
+        j1 = 1
+        while j1 < nc and elem_mat[e0 + j1] == m:
+            j1 += 1
+        if j1 == nc:
+            chunk_constitutive(w, 0, CHUNK, nc, dt, _material(params, m))
+        else:
+            j0 = 0
+            while j0 < nc:
+                m = elem_mat[e0 + j0]
+                j1 = j0 + 1
+                while j1 < nc and elem_mat[e0 + j1] == m:
+                    j1 += 1
+                chunk_constitutive(w, j0, CHUNK if j1 == nc else j1, j1, dt,
+                                   _material(params, m))
+                j0 = j1
+        if do_damage:
+            chunk_damage(w, e0, nc, dt, elem_mat, params, dmg_theta, dmg_eps_lo, dmg_eps_hi,
+                         dmg_n, omega, dmg)
+        chunk_viscosity_dt(w, q1, q2)
+        if hg_on:
+            chunk_hourglass(w, dt, c_stiff, c_visc, hg_plastic)
+        chunk_nodal_forces(w, hg_on)
+        _scatter(w, e0, nc, dt, hg_on, conn, s, p, e_int, vol, eps_p, epsdot_p, temp, hg_q,
+                 hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem)
 
 
 @njit(cache=True, inline="always")
@@ -244,21 +274,20 @@ def _gather(w, e0, nc, hg_on, x, v, conn, elem_mat, elem_mass, params, s, p, e_i
 
 
 @njit(cache=True, inline="always")
-def _scatter(w, e0, nc, dt, hg_on, s, p, e_int, vol, eps_p, epsdot_p, temp, hg_q, hg_f, q_visc,
-             l_char, e_hg, e_visc, e_plastic, f_elem, dt_elem):
-    """Write the chunk's state at t_{n+1}, forces and time steps back; an element with a
-    non-positive volume gets zero forces, ``dt = -1`` and keeps its state."""
+def _scatter(w, e0, nc, dt, hg_on, conn, s, p, e_int, vol, eps_p, epsdot_p, temp, hg_q, hg_f,
+             q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem):
+    """Write the chunk's state at t_{n+1} and time steps back and add its forces into the nodes;
+    an element with a non-positive volume adds no force, gets ``dt = -1`` and keeps its state."""
     for j in range(nc):
         e = e0 + j
         if w[R_OK, j] == 0.0:
             dt_elem[e] = -1.0
-            for a in range(8):
-                for i in range(3):
-                    f_elem[e, a, i] = 0.0
             continue
         for a in range(8):
-            for i in range(3):
-                f_elem[e, a, i] = w[R_F + 8 * i + a, j]
+            nd = conn[e, a]
+            f[nd, 0] += w[R_F + a, j]
+            f[nd, 1] += w[R_F + 8 + a, j]
+            f[nd, 2] += w[R_F + 16 + a, j]
         dt_elem[e] = w[R_DT, j]
         for k in range(6):
             s[e, k] = w[R_TR + k, j]
@@ -279,26 +308,3 @@ def _scatter(w, e0, nc, dt, hg_on, s, p, e_int, vol, eps_p, epsdot_p, temp, hg_q
                     hg_q[e, al, i] = w[R_HGQ + 3 * al + i, j]
                     hg_f[e, al, i] = w[R_HGF + 3 * al + i, j]
             e_hg[e] += w[R_EHG, j]
-
-
-@njit(cache=True, parallel=True)
-def gather_nodal_forces(f_elem, node_ptr, node_slots, f):
-    """Sum element-node forces into nodes: ``f[n] = sum f_elem.flat[slot]`` (no races).
-
-    ``node_slots`` holds ``8 * e + a`` for every element corner touching node n, CSR by
-    ``node_ptr`` (n + 1,).
-    """
-    n = f.shape[0]
-    fe = f_elem.reshape(-1, 3)
-    for i in prange(n):
-        f0 = 0.0
-        f1 = 0.0
-        f2 = 0.0
-        for k in range(node_ptr[i], node_ptr[i + 1]):
-            sl = node_slots[k]
-            f0 += fe[sl, 0]
-            f1 += fe[sl, 1]
-            f2 += fe[sl, 2]
-        f[i, 0] = f0
-        f[i, 1] = f1
-        f[i, 2] = f2

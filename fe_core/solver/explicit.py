@@ -31,7 +31,6 @@ from fe_core.element.hex8_update import (
     OPT_Q1,
     OPT_Q2,
     element_pass,
-    gather_nodal_forces,
 )
 from fe_core.solver.mass_scaling import (
     body_added_fractions,
@@ -111,7 +110,6 @@ class _Engine:
         if self.tied:
             tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
         self.st = ElementState.initial(asm.vol0, asm.temp0)
-        self.f_elem = np.zeros((ne, 8, 3))
         self.dt_elem = np.zeros(ne)
         self.heat = np.zeros(ne)
         self.flags = np.zeros((ne + 255) // 256, dtype=np.int64)
@@ -167,10 +165,12 @@ class _Engine:
             st.e_hg,
             st.e_visc,
             st.e_plastic,
-            self.f_elem,
+            asm.blk_elem,
+            asm.phase_ptr,
+            asm.phase_blocks,
+            self.f,
             self.dt_elem,
         )
-        gather_nodal_forces(self.f_elem, asm.node_ptr, asm.node_slots, self.f)
 
     def _cohesive_forces(self, dt: float) -> None:
         """Cohesive passes, after the element forces and before the contact passes (whose

@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from fe_core.element.hex8_update import BLOCK_ELEMENTS
 from fe_core.errors import InputError
 from fe_core.materials.packing import P_HAS_DAMAGE, initial_density, pack_materials
 from fe_core.mesh.hexmesh import HexMesh, element_volumes
 from fe_core.solver.model import Model
 from fe_core.solver.state import Assembly, CohesivePass, ContactPass, ThermalSetup
-from fe_core.solver.topology import node_element_csr
+from fe_core.solver.topology import element_block_phases
 
 
 def _plane_tolerance(x: np.ndarray) -> float:
@@ -92,7 +93,7 @@ def assemble(model: Model) -> Assembly:
             vmask[on, c] = 0.0
     v0 = v0 * vmask
 
-    node_ptr, node_slots = node_element_csr(conn, n)
+    blk_elem, phase_ptr, phase_blocks = element_block_phases(conn, n, BLOCK_ELEMENTS)
     t_s, t_m, t_w, t_mass = _ties(model, x0, n_off, mass, 1e-6 * float(np.ptp(x0, axis=0).max()))
 
     surf = _surfaces(model, x0, conn, e_off, tol) if (model.contacts or model.cohesive) else {}
@@ -115,8 +116,9 @@ def assemble(model: Model) -> Assembly:
         elem_mass=elem_mass,
         vol0=vol0,
         temp0=temp0,
-        node_ptr=node_ptr,
-        node_slots=node_slots,
+        blk_elem=blk_elem,
+        phase_ptr=phase_ptr,
+        phase_blocks=phase_blocks,
         materials=materials,
         do_damage=do_damage,
         contact_passes=passes,

@@ -116,8 +116,9 @@ class Assembly:
     elem_mass: np.ndarray  # (ne,)
     vol0: np.ndarray  # (ne,)
     temp0: np.ndarray  # (ne,)
-    node_ptr: np.ndarray  # (n + 1,) CSR of element corners per node
-    node_slots: np.ndarray  # (8 ne,) entries 8 e + a
+    blk_elem: np.ndarray  # (nb + 1,) element ranges of the element pass's blocks
+    phase_ptr: np.ndarray  # (n_phases + 1,) CSR of blocks per phase
+    phase_blocks: np.ndarray  # (nb,) blocks by phase (node-disjoint within a phase)
     materials: object  # MaterialArrays
     do_damage: bool
     contact_passes: list[ContactPass] = field(default_factory=list)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from fe_core.element.hex8_update import (
+    BLOCK_ELEMENTS,
     N_OPT,
     OPT_HG_PLASTIC,
     OPT_HG_STIFF,
@@ -12,11 +13,10 @@ from fe_core.element.hex8_update import (
     OPT_Q1,
     OPT_Q2,
     element_pass,
-    gather_nodal_forces,
 )
 from fe_core.materials.packing import pack_materials
 from fe_core.solver.state import ElementState
-from fe_core.solver.topology import node_element_csr
+from fe_core.solver.topology import element_block_phases
 
 
 def grid(nx, ny, nz, lx=1.0, ly=1.0, lz=1.0):
@@ -56,10 +56,9 @@ class ElementDriver:
         self.opts[OPT_Q1], self.opts[OPT_Q2] = q
         self.opts[OPT_HG_STIFF], self.opts[OPT_HG_VISC] = hg
         self.opts[OPT_HG_PLASTIC] = 0.2
-        self.f_elem = np.zeros((ne, 8, 3))
         self.dt_elem = np.zeros(ne)
         self.f = np.zeros_like(self.x)
-        self.ptr, self.slots = node_element_csr(self.conn, self.x.shape[0])
+        self.blocks = element_block_phases(self.conn, self.x.shape[0], BLOCK_ELEMENTS)
         self.elem_mat = np.zeros(ne, dtype=np.int64)
         self.damage = damage
 
@@ -72,7 +71,7 @@ class ElementDriver:
             self.x, v, self.conn, dt, self.opts, self.damage, self.elem_mat, self.mass,
             m.params, m.tab_t, m.tab_v, m.tab_n, m.dmg_theta, m.dmg_eps_lo, m.dmg_eps_hi, m.dmg_n,
             st.s, st.p, st.e_int, st.vol, st.eps_p, st.epsdot_p, st.temp, st.omega, st.dmg,
-            st.hg_q, st.hg_f, st.q_visc, st.l_char, st.e_hg, st.e_visc, st.e_plastic, self.f_elem, self.dt_elem,
+            st.hg_q, st.hg_f, st.q_visc, st.l_char, st.e_hg, st.e_visc, st.e_plastic, *self.blocks,
+            self.f, self.dt_elem,
         )
-        gather_nodal_forces(self.f_elem, self.ptr, self.slots, self.f)
         return self.f

@@ -18,6 +18,7 @@ from numba import njit
 
 from fe_core.element.hex8_kinematics import HOURGLASS_BASE, max_face_area, volume_gradient
 from fe_core.element.hex8_update import (
+    BLOCK_ELEMENTS,
     N_OPT,
     OPT_HG_PLASTIC,
     OPT_HG_STIFF,
@@ -44,6 +45,7 @@ from fe_core.materials.packing import (
 from fe_core.materials.tables import interp_table
 from fe_core.mesh.hexmesh import HexMesh, element_volumes
 from fe_core.solver.state import ElementState
+from fe_core.solver.topology import element_block_phases
 from tests.fe.helpers import grid
 
 
@@ -180,7 +182,7 @@ FIELDS = ("s", "p", "e_int", "vol", "eps_p", "epsdot_p", "temp", "omega", "dmg",
           "q_visc", "l_char", "e_hg", "e_visc", "e_plastic")
 
 
-def _run(kernel, material, n, cycles, damage, hg, seed=3):
+def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS):
     rng = np.random.default_rng(seed)
     h = 1e-6
     nodes, conn = grid(n, n, n, n * h, n * h, n * h)
@@ -196,18 +198,26 @@ def _run(kernel, material, n, cycles, damage, hg, seed=3):
     opts[OPT_Q1], opts[OPT_Q2] = 0.06, 1.2
     opts[OPT_HG_STIFF], opts[OPT_HG_VISC], opts[OPT_HG_PLASTIC] = hg[0], hg[1], 0.2
     f_elem = np.zeros((ne, 8, 3))
+    f = np.zeros_like(nodes)
+    blocks = element_block_phases(conn, nodes.shape[0], block)
     dt_elem = np.zeros(ne)
     x = nodes.copy()
     dt = 2e-11
     for _ in range(cycles):
         x += dt * v
-        kernel(x, v, conn, dt, opts, damage, np.zeros(ne, dtype=np.int64), material.density * vol0,
-               mats.params, mats.tab_t, mats.tab_v, mats.tab_n, mats.dmg_theta,
-               mats.dmg_eps_lo, mats.dmg_eps_hi, mats.dmg_n, st.s, st.p, st.e_int, st.vol,
-               st.eps_p, st.epsdot_p, st.temp, st.omega, st.dmg, st.hg_q, st.hg_f, st.q_visc,
-               st.l_char, st.e_hg, st.e_visc, st.e_plastic, f_elem, dt_elem)
-    out = {f: getattr(st, f) for f in FIELDS}
-    out["f_elem"] = f_elem
+        args = (x, v, conn, dt, opts, damage, np.zeros(ne, dtype=np.int64),
+                material.density * vol0, mats.params, mats.tab_t, mats.tab_v, mats.tab_n,
+                mats.dmg_theta, mats.dmg_eps_lo, mats.dmg_eps_hi, mats.dmg_n, st.s, st.p,
+                st.e_int, st.vol, st.eps_p, st.epsdot_p, st.temp, st.omega, st.dmg, st.hg_q,
+                st.hg_f, st.q_visc, st.l_char, st.e_hg, st.e_visc, st.e_plastic)
+        if kernel is _reference_pass:
+            kernel(*args, f_elem, dt_elem)
+            f[:] = 0.0
+            np.add.at(f, conn.ravel(), f_elem.reshape(-1, 3))
+        else:
+            kernel(*args, *blocks, f, dt_elem)
+    out = {name: getattr(st, name) for name in FIELDS}
+    out["f"] = f
     out["dt_elem"] = dt_elem
     return out
 
@@ -269,3 +279,23 @@ def test_vectorisable_elementary_functions():
         assert vexp(x) == pytest.approx(math.exp(x), rel=2.3e-16)
     for x in rng.uniform(1e-6, 2.0, 2000):
         assert vpow(x, 0.183) == pytest.approx(x**0.183, rel=1e-15)
+
+
+def test_forces_independent_of_blocks_and_threads():
+    """Nodal forces added per block in phases: the same to round-off for any block size (sum
+    order) and bitwise the same for any thread count (the order is fixed by the phases)."""
+    import numba
+
+    material = CASES["plastic"][0]
+    ref = _run(element_pass, material, 12, 5, False, (0.05, 0.05), block=BLOCK_ELEMENTS)
+    small = _run(element_pass, material, 12, 5, False, (0.05, 0.05), block=64)
+    for name, a in ref.items():
+        assert np.abs(small[name] - a).max() <= 1e-13 * np.abs(a).max(), name
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = _run(element_pass, material, 12, 5, False, (0.05, 0.05), block=64)
+    finally:
+        numba.set_num_threads(threads)
+    for name, a in small.items():
+        assert np.array_equal(one[name], a), name

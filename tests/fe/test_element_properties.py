@@ -34,7 +34,7 @@ def test_constant_strain_patch_test_exact():
     assert scale > 1e6  # the patch is genuinely stressed (MPa range)
     assert np.abs(s - s[0]).max() <= 1e-10 * scale
     assert np.abs(drv.st.p - drv.st.p[0]).max() <= 1e-10 * np.abs(drv.st.p).max()
-    fmax = np.abs(drv.f_elem).max()
+    fmax = np.abs(f).max()  # the boundary nodes carry the traction
     assert np.abs(f[centre]).max() <= 1e-10 * fmax
     # No hourglass work in a linear field.
     assert np.abs(drv.st.e_hg).max() <= 1e-12 * np.abs(drv.mass * drv.st.e_int).max()
