@@ -234,8 +234,10 @@ def jc_return_core(a, b, n, c, e0, theta, q_trial, G, eps_p, dt):
     while it < RETURN_MAX_ITER:
         it += 1
         e = eps + x
-        h = a + b * e**n
-        dh = b * n * e ** (n - 1.0) if e > 0.0 else 0.0
+        e_n = e**n
+        h = a + b * e_n
+        # e^(n-1) as e^n / e: one libm pow per iteration instead of two
+        dh = b * n * e_n / e if e > 0.0 else 0.0
         r = 1.0
         dr = 0.0
         if rate_on and x > e0 * dt:
