@@ -72,7 +72,9 @@ R_QV = 172  # bulk-viscosity pressure
 R_DT = 173  # stable time step
 R_SIG = 174  # 9: force stress sigma_ij - hourglass correction, row-major 3x3
 R_EPL = 183  # plastic dissipation increment
-N_ROWS = 184
+R_EPSN = 184  # eps_p^n at t_n (Johnson-Cook hardening)
+R_SY0 = 185  # static flow stress at the start of the step
+N_ROWS = 186
 
 _INV192 = 1.0 / 192.0
 

@@ -33,6 +33,7 @@ from fe_core.element.hex8_chunk import (
     R_E0,
     R_EPL,
     R_EPS0,
+    R_EPSN,
     R_G,
     R_LE,
     R_MASS,
@@ -44,6 +45,7 @@ from fe_core.element.hex8_chunk import (
     R_S,
     R_STAT,
     R_SY,
+    R_SY0,
     R_T0,
     R_THETA,
     R_TN,
@@ -120,7 +122,13 @@ def chunk_return(w, j0, j1, dt, mat):
     """Vectorised Johnson-Cook return (rows R_THETA, R_DEPS, R_SY, R_STAT), the cases in the order
     of ``jc_return_core``: below yield, molten, else its fast path (start and two Newton steps at
     most: the first with one pow, the second continues pow and log by series), else
-    ``ST_GENERAL``."""
+    ``ST_GENERAL``.
+
+    A first pass evaluates the static flow stress of every column; when no column of the range
+    is above it (the elastic bulk of an impact: most of the substrate at any time) the return
+    stops there, since the fast path is branch-free and would cost every column its 6 logs,
+    3 exps and 25 divisions. The values are those the full path gives an elastic column.
+    """
     a = mat[P_JC_A]
     b = mat[P_JC_B]
     n = mat[P_JC_N]
@@ -132,13 +140,29 @@ def chunk_return(w, j0, j1, dt, mat):
     zero_n = 0.0**n
     x0r = e0 * dt
     rate_on = dt > 0.0 and c > 0.0
+    n_yield = 0
     for j in range(j0, j1):
-        q = w[R_TR + 6, j]
-        three_g = 3.0 * w[R_G, j]
         theta = thermal_factor_with(t_trans, t_melt, m_exp, w[R_T0, j], vpow)
         eps = max(w[R_EPS0, j], 0.0)
         eps_n = vpow(eps, n) if eps > 0.0 else zero_n
         sy0 = (a + b * eps_n) * theta
+        w[R_THETA, j] = theta
+        w[R_EPSN, j] = eps_n
+        w[R_SY0, j] = sy0
+        n_yield += 1 if w[R_TR + 6, j] > sy0 else 0
+    if n_yield == 0:
+        for j in range(j0, j1):
+            w[R_DEPS, j] = 0.0
+            w[R_SY, j] = w[R_SY0, j]
+            w[R_STAT, j] = ST_DONE
+        return
+    for j in range(j0, j1):
+        q = w[R_TR + 6, j]
+        three_g = 3.0 * w[R_G, j]
+        theta = w[R_THETA, j]
+        eps = max(w[R_EPS0, j], 0.0)
+        eps_n = w[R_EPSN, j]
+        sy0 = w[R_SY0, j]
         x, log_r, ok = jc_small_start(a, b, n, c, e0, theta, q, three_g, eps, eps_n, sy0, dt,
                                       vlog)
         x_hi = (q - sy0) / three_g
@@ -161,7 +185,6 @@ def chunk_return(w, j0, j1, dt, mat):
             deps = 0.0
             sy = sy0
             stat = ST_DONE
-        w[R_THETA, j] = theta
         w[R_DEPS, j] = deps
         w[R_SY, j] = sy
         w[R_STAT, j] = stat

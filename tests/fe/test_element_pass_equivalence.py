@@ -182,7 +182,7 @@ FIELDS = ("s", "p", "e_int", "vol", "eps_p", "epsdot_p", "temp", "omega", "dmg",
           "q_visc", "l_char", "e_hg", "e_visc", "e_plastic")
 
 
-def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS):
+def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS, v_scale=1.0):
     rng = np.random.default_rng(seed)
     h = 1e-6
     nodes, conn = grid(n, n, n, n * h, n * h, n * h)
@@ -190,6 +190,7 @@ def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS):
     # uniform compression plus a random field that excites shear and hourglass modes
     v = rng.normal(0.0, 5.0, nodes.shape)
     v[:, 2] -= 200.0 * nodes[:, 2] / nodes[:, 2].max()
+    v *= v_scale
     mats = pack_materials([material])
     vol0 = element_volumes(HexMesh(nodes, conn))
     ne = conn.shape[0]
@@ -299,3 +300,16 @@ def test_forces_independent_of_blocks_and_threads():
         numba.set_num_threads(threads)
     for name, a in small.items():
         assert np.array_equal(one[name], a), name
+
+
+def test_plastic_material_below_yield_matches_per_element_pass():
+    """Chunks of a Johnson-Cook material in which no element yields take the return's elastic
+    exit; they must give what the full path gives."""
+    material = CASES["plastic"][0]
+    ref = _run(_reference_pass, material, 9, 10, False, (0.05, 0.05), v_scale=0.01)
+    new = _run(element_pass, material, 9, 10, False, (0.05, 0.05), v_scale=0.01)
+    assert np.all(ref["epsdot_p"] == 0.0)
+    assert np.abs(ref["s"]).max() > 1e5  # stressed, only below yield
+    for name, a in ref.items():
+        scale = np.abs(a).max()
+        assert np.abs(new[name] - a).max() <= 1e-10 * scale, name
