@@ -47,6 +47,8 @@ class ConductionWorkspace:
         Interior face pairs and their nodes (:func:`face_neighbours`).
     ptr : (ne + 1,) int64, adj : (2 nf,) int64
         Element -> face CSR (:func:`element_face_csr`).
+    nbr : (2 nf,) int64
+        The element across face ``adj[p]`` from the element that lists it.
     conductivity : ConductivityTable
     geo : (nf,) float64
         A_ij / d_ij (m), eq. (3)-(4), current geometry.
@@ -67,6 +69,7 @@ class ConductionWorkspace:
     faces: np.ndarray
     ptr: np.ndarray
     adj: np.ndarray
+    nbr: np.ndarray
     conductivity: ConductivityTable
     geo: np.ndarray
     cond: np.ndarray
@@ -117,6 +120,8 @@ def make_conduction_workspace(
     check_conductivity(where, conductivity, 1)
     pairs, faces = face_neighbours(c)
     ptr, adj = element_face_csr(pairs, c.shape[0])
+    owner = np.repeat(np.arange(c.shape[0], dtype=np.int64), np.diff(ptr))
+    nbr = np.where(pairs[adj, 0] == owner, pairs[adj, 1], pairs[adj, 0]).astype(np.int64)
     ne, nf = c.shape[0], pairs.shape[0]
     return ConductionWorkspace(
         n_elems=ne,
@@ -125,6 +130,7 @@ def make_conduction_workspace(
         faces=faces,
         ptr=ptr,
         adj=adj,
+        nbr=nbr,
         conductivity=conductivity,
         geo=np.zeros(nf),
         cond=np.zeros(nf),
@@ -157,23 +163,26 @@ def _geometry(x, conn, pairs, faces, d_floor, centroid, geo):
         sx = 0.5 * (ay * bz - az * by)
         sy = 0.5 * (az * bx - ax * bz)
         sz = 0.5 * (ax * by - ay * bx)
-        area = math.sqrt(sx * sx + sy * sy + sz * sz)
         i, j = pairs[f, 0], pairs[f, 1]
         dx = centroid[j, 0] - centroid[i, 0]
         dy = centroid[j, 1] - centroid[i, 1]
         dz = centroid[j, 2] - centroid[i, 2]
-        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if area > 0.0:
-            dn = abs(dx * sx + dy * sy + dz * sz) / area
+        a2 = sx * sx + sy * sy + sz * sz
+        d2 = dx * dx + dy * dy + dz * dz
+        ds = abs(dx * sx + dy * sy + dz * sz)  # = d_n A
+        if ds > 0.0 and ds * ds >= d_floor * d_floor * d2 * a2:
+            # d_n >= f_d |d|: A / d_n = A^2 / (d_n A), no square root
+            geo[f] = a2 / ds
         else:
-            dn = 0.0
-        d = max(dn, d_floor * dist)
-        geo[f] = area / d if d > 0.0 else 0.0
+            area = math.sqrt(a2)
+            dn = ds / area if area > 0.0 else 0.0
+            d = max(dn, d_floor * math.sqrt(d2))
+            geo[f] = area / d if d > 0.0 else 0.0
 
 
 @njit(cache=True, parallel=True)
 def _rates(temp, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr,
-           adj, geo, kel, cap, cond, flux, ratio, t_prop):  # fmt: skip
+           adj, nbr, geo, kel, cap, cond, flux, ratio, t_prop):  # fmt: skip
     """Element k and m c_p (re-evaluated only where the temperature changed since ``t_prop``),
     face conductances G (2), element net flux and m c / sum G."""
     ne = temp.shape[0]
@@ -194,10 +203,9 @@ def _rates(temp, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v, k_n
         q = 0.0
         g = 0.0
         for p in range(ptr[e], ptr[e + 1]):
-            f = adj[p]
-            o = pairs[f, 1] if pairs[f, 0] == e else pairs[f, 0]
-            q += cond[f] * (temp[o] - te)
-            g += cond[f]
+            c = cond[adj[p]]
+            q += c * (temp[nbr[p]] - te)
+            g += c
         flux[e] = q
         ratio[e] = cap[e] / g if g > 0.0 else np.inf
 
@@ -217,11 +225,12 @@ def _apply(temp, e_int, elem_mass, cap, flux, h):
 
 @njit(cache=True)
 def _conduct(x, conn, temp, e_int, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v,
-             k_n, pairs, faces, ptr, adj, dt, safety, max_sub, d_floor, centroid, geo, kel, cap,
+             k_n, pairs, faces, ptr, adj, nbr, dt, safety, max_sub, d_floor, centroid, geo, kel, cap,
              cond, flux, ratio, t_prop, out):  # fmt: skip
     """Whole step; ``out = (n_sub, dt_limit, heat_moved)``; n_sub < 0: limit broken, no update."""
     _geometry(x, conn, pairs, faces, d_floor, centroid, geo)
-    args = (params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr, adj, geo, kel, cap, cond)
+    args = (params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr, adj, nbr, geo, kel, cap,
+            cond)
     _rates(temp, elem_mass, elem_mat, *args, flux, ratio, t_prop)
     lim = np.inf
     for e in range(ratio.shape[0]):
@@ -341,7 +350,7 @@ def conduction_step(
     _conduct(
         np.ascontiguousarray(x), conn, temp, e_int, elem_mass, elem_mat,
         mats.params, mats.tab_t, mats.tab_v, mats.tab_n, k.k_t, k.k_v, k.k_n,
-        work.pairs, work.faces, work.ptr, work.adj, float(dt), float(safety),
+        work.pairs, work.faces, work.ptr, work.adj, work.nbr, float(dt), float(safety),
         float(max_substeps), float(distance_floor), work.centroid, work.geo, work.kel, work.cap,
         work.cond, work.flux, work.ratio, work.t_prop, out,
     )  # fmt: skip
