@@ -352,3 +352,23 @@ def test_bad_inputs_raise_input_error():
         _contact(s, dict(c, s_gap=np.zeros(8)), 1e4, 1e-9, wh)
     with pytest.raises(InputError):
         _contact(s, c, 1e4, 1e-9, wh, share=0.0)
+
+
+@pytest.mark.parametrize("shift", [0.0, 3.0, 30.0])
+def test_face_geometry_is_area_over_floored_normal_distance(shift):
+    """``A_ij / d_ij`` with ``d_ij = max(|d . n|, f_d |d|)`` (eq. 3-4): an upright pair (d along
+    n), a sheared one above the floor and one sheared so far that the floor sets d."""
+    from fe_core.thermal.conduction import _geometry
+
+    h = 1e-6
+    b = Body([0.0, h], [0.0, h], [0.0, h, 2 * h])
+    top = b.x[:, 2] > 1.5 * h
+    b.x[top, 0] += shift * h  # slide the upper element along x: d tilts, the face stays put
+    w = b.work()
+    _geometry(b.x, b.conn, w.pairs, w.faces, 0.1, w.centroid, w.geo)
+    cent = b.x[b.conn].mean(axis=1)
+    d = cent[w.pairs[0, 1]] - cent[w.pairs[0, 0]]
+    dn = abs(d[2])  # the shared face is z = h, area h^2
+    expected = h * h / max(dn, 0.1 * np.linalg.norm(d))
+    assert (dn < 0.1 * np.linalg.norm(d)) == (shift == 30.0)  # the floor acts in the last
+    assert w.geo[0] == pytest.approx(expected, rel=1e-13)
