@@ -181,9 +181,10 @@ def _block(eb0, eb1, x, v, conn, dt, do_damage, q1, q2, c_stiff, c_visc, hg_plas
            e_hg, e_visc, e_plastic, f, dt_elem):
     """The chunks of the elements ``[eb0, eb1)``, their forces added into ``f``.
 
-    A called function, not inlined into the parallel loop (numba cannot inline a call of this
-    many arguments there); its array arguments are reference-counted once per block of
-    ``BLOCK_ELEMENTS`` elements, well under 1 ns per element."""
+    A called function, not inlined into the parallel loop (numba 0.68's inliner rejects the call
+    there: "Calling a closure with *args is unsupported"); its array arguments are
+    reference-counted once per block of ``BLOCK_ELEMENTS`` elements, well under 1 ns per
+    element."""
     w = np.zeros((N_ROWS, CHUNK))
     for e0 in range(eb0, eb1, CHUNK):
         nc = min(CHUNK, eb1 - e0)
