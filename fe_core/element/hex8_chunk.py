@@ -57,7 +57,7 @@ R_CP = 157  # specific heat at T_n
 R_DMG0 = 158  # SDEG at t_n
 R_THETA = 159  # Johnson-Cook thermal factor
 R_DEPS = 160  # plastic strain increment
-R_SY = 161  # flow stress after the return
+R_SY = 161  # flow stress after the return (the static one at t_n before it)
 R_STAT = 162  # return status (hex8_chunk_material)
 R_P = 163  # pressure at t_{n+1}
 R_E = 164  # specific internal energy at t_{n+1}
@@ -73,8 +73,7 @@ R_DT = 173  # stable time step
 R_SIG = 174  # 9: force stress sigma_ij - hourglass correction, row-major 3x3
 R_EPL = 183  # plastic dissipation increment
 R_EPSN = 184  # eps_p^n at t_n (Johnson-Cook hardening)
-R_SY0 = 185  # static flow stress at the start of the step
-N_ROWS = 186
+N_ROWS = 185
 
 _INV192 = 1.0 / 192.0
 

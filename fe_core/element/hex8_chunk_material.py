@@ -45,7 +45,6 @@ from fe_core.element.hex8_chunk import (
     R_S,
     R_STAT,
     R_SY,
-    R_SY0,
     R_T0,
     R_THETA,
     R_TN,
@@ -148,12 +147,11 @@ def chunk_return(w, j0, j1, dt, mat):
         sy0 = (a + b * eps_n) * theta
         w[R_THETA, j] = theta
         w[R_EPSN, j] = eps_n
-        w[R_SY0, j] = sy0
+        w[R_SY, j] = sy0  # the answer of a column below yield
         n_yield += 1 if w[R_TR + 6, j] > sy0 else 0
     if n_yield == 0:
         for j in range(j0, j1):
             w[R_DEPS, j] = 0.0
-            w[R_SY, j] = w[R_SY0, j]
             w[R_STAT, j] = ST_DONE
         return
     for j in range(j0, j1):
@@ -162,7 +160,7 @@ def chunk_return(w, j0, j1, dt, mat):
         theta = w[R_THETA, j]
         eps = max(w[R_EPS0, j], 0.0)
         eps_n = w[R_EPSN, j]
-        sy0 = w[R_SY0, j]
+        sy0 = w[R_SY, j]
         x, log_r, ok = jc_small_start(a, b, n, c, e0, theta, q, three_g, eps, eps_n, sy0, dt,
                                       vlog)
         x_hi = (q - sy0) / three_g
