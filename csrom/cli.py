@@ -19,7 +19,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     elif args.target == "impact":
         from csrom.bench.impact import bench_impact
 
-        out = bench_impact(resolution=args.resolution, vcr_resolution=args.vcr_resolution)
+        out = bench_impact(
+            resolution=args.resolution,
+            vcr_resolution=args.vcr_resolution,
+            subcycle_levels=args.subcycle,
+        )
     elif args.target == "surrogate":
         from csrom.bench.surrogate import bench_surrogate
 
@@ -129,6 +133,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         bonding=not args.no_bonding,
         out_dir=args.out,
         progress=_progress_printer(not args.json),
+        subcycle_levels=args.subcycle,
     )
     if not args.json:
         print(file=sys.stderr)
@@ -207,6 +212,17 @@ def _scene_args(p: argparse.ArgumentParser, velocity: bool) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+def _subcycle_arg(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument(
+        "--subcycle",
+        type=int,
+        default=0,
+        choices=range(5),
+        metavar="K",
+        help=f"element subcycling up to 2^K cycles, 0-4 (default 0: off) {what}".rstrip(),
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="csrom", description="Cold-spray reduced-order modelling")
     sub = p.add_subparsers(dest="command", required=True)
@@ -228,6 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--vcr-resolution", type=int, default=None, help="also time a bisect Vcr search (impact)"
     )
+    _subcycle_arg(b, "(impact)")
     b.add_argument("--models", default=None, help="model folder (surrogate)")
     b.add_argument("--queries", type=int, default=100_000, help="batch size (surrogate)")
     b.set_defaults(func=_cmd_bench)
@@ -262,6 +279,7 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument(
         "--no-bonding", action="store_true", help="one damage-free impact (deformation only)"
     )
+    _subcycle_arg(sm, "")
     sm.set_defaults(func=_cmd_simulate)
 
     vc = sub.add_parser("vcr", help="critical velocity by the two-analysis bonding model")

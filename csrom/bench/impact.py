@@ -6,7 +6,8 @@ Figures (one JSON object):
   reference scene, 40 um pure-Al sphere at 600 m/s, 473 K, quarter model, at ``resolution``
   elements per radius (issue target: <= 90 s at 25 per radius on 2 cores), with its element
   count, cycles, ``ns_per_element_cycle`` (whole run, all physics and set-up included) and the
-  set-up (meshing + assembly) share;
+  set-up (meshing + assembly) share; with ``subcycle_levels`` (element subcycling, off by
+  default) also the fraction of element updates it kept;
 - ``vcr_bisect_s``: a full bracket-and-bisect Vcr search of the same sphere at
   ``vcr_resolution`` (issue target: <= 15 min), with the velocities it ran, when
   ``vcr_resolution`` is given.
@@ -21,6 +22,7 @@ def bench_impact(
     resolution: int = 25,
     vcr_resolution: int | None = None,
     threads: int | None = None,
+    subcycle_levels: int = 0,
 ) -> dict:
     """Time the reference impact (and optionally a Vcr search); see the module docstring."""
     import numba
@@ -34,7 +36,7 @@ def bench_impact(
         numba.set_num_threads(int(threads))
     scene = Scene(diameter=40e-6, velocity=600.0, particle_temperature=473.0, resolution=resolution)
     t0 = time.perf_counter()
-    model, info = build_model(scene, damage=False)
+    model, info = build_model(scene, damage=False, subcycle_levels=subcycle_levels)
     t_setup = time.perf_counter() - t0
     result = run(model)
     wall = time.perf_counter() - t0
@@ -47,6 +49,8 @@ def bench_impact(
         "message": result.message,
         "elements": int(n_el),
         "cycles": int(result.cycles),
+        "subcycle_levels": subcycle_levels,
+        "element_update_fraction": round(result.stats["element_update_fraction"], 4),
         "reference_run_s": round(wall, 2),
         "setup_s": round(t_setup, 2),
         "ns_per_element_cycle": round(1e9 * result.wall_s / max(1, n_el * result.cycles), 1),

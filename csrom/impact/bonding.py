@@ -221,6 +221,7 @@ def simulate(
     params: BondingParameters | None = None,
     out_dir: str | Path | None = None,
     progress=None,
+    subcycle_levels: int = 0,
 ) -> dict:
     """Simulate one particle impact; return its outcome and deformation (plain data).
 
@@ -235,6 +236,8 @@ def simulate(
         Write ``section_peeq.png`` and ``particle.vtu`` / ``substrate.vtu`` of the final state.
     progress : callable, optional
         ``progress(analysis_name, t, t_end, cycle)``.
+    subcycle_levels : int
+        Element subcycling in every analysis (``csrom.impact.model_setup.build_model``; 0: off).
 
     Raises
     ------
@@ -244,6 +247,7 @@ def simulate(
     if not isinstance(scene, Scene):
         raise InputError("simulate", "scene", type(scene).__name__, "a csrom Scene")
     params = params or BondingParameters()
+    sc = subcycle_levels
     t0 = time.perf_counter()
     runs = []
 
@@ -258,6 +262,7 @@ def simulate(
         m1, info = build_model(
             scene,
             damage=True,
+            subcycle_levels=sc,
             displacement_at_failure=params.displacement_at_failure,
             damage_length=None if fr is None else fr * 0.5 * scene.diameter,
         )
@@ -272,13 +277,17 @@ def simulate(
         out["bondable_area_m2"] = eligible_area
         if elems.size == 0:
             # nothing can bond: the second analysis is the impact without cohesion (rebound)
-            m2, info = build_model(scene, damage=False)
+            m2, info = build_model(scene, damage=False, subcycle_levels=sc)
         else:
             from fe_core.solver.model import CohesiveInterface
 
             coh = CohesiveInterface("particle", "substrate", params.law(), eligible_elements=mask)
             m2, info = build_model(
-                scene, damage=False, cohesive=coh, end_time_scale=COHESIVE_END_SCALE
+                scene,
+                damage=False,
+                cohesive=coh,
+                end_time_scale=COHESIVE_END_SCALE,
+                subcycle_levels=sc,
             )
         r2 = run(m2, progress=prog("cohesive"))
         runs.append(_run_summary(r2, info, "cohesive"))
@@ -295,6 +304,7 @@ def simulate(
                 damage=False,
                 cohesive=coh,
                 end_time_scale=COHESIVE_END_SCALE * UNDECIDED_EXTENSION,
+                subcycle_levels=sc,
             )
             r2 = run(m2, progress=prog("cohesive (extended)"))
             runs.append(_run_summary(r2, info, "cohesive (extended)"))
@@ -302,7 +312,7 @@ def simulate(
             out.update(_cohesive_outcome(r2, info.part, eligible_area))
         final = r2
     else:
-        m2, info = build_model(scene, damage=False)
+        m2, info = build_model(scene, damage=False, subcycle_levels=sc)
         final = run(m2, progress=prog("impact"))
         runs.append(_run_summary(final, info, "impact"))
         _check(final, "impact")

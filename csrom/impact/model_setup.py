@@ -102,6 +102,7 @@ def build_model(
     displacement_at_failure: float | None = None,
     damage_length: float | None = None,
     tie_ratio: int | None = SUBSTRATE_TIE_RATIO,
+    subcycle_levels: int = 0,
 ) -> tuple[Model, ModelInfo]:
     """The fe_core model of ``scene`` for one analysis.
 
@@ -128,6 +129,10 @@ def build_model(
     end_time_scale : float
         Multiplies the scene's end time (the cohesive analysis runs longer, until its outcome
         is decided).
+    subcycle_levels : int
+        Element subcycling up to ``2^subcycle_levels`` (``SolverOptions.subcycle_levels``; 0,
+        the default and what every shipped run used: off). ``docs/performance.md`` gives its
+        speed-up and how much it moves DR, crater depth and rebound.
     """
     part = model_part(scene)
     d = scene.diameter
@@ -203,6 +208,7 @@ def build_model(
             end_time=end,
             history_interval=history_interval,
             corner_jacobian_limit=CORNER_JACOBIAN_LIMIT,
+            subcycle_levels=subcycle_levels,
         ),
         symmetry_planes=sym,
         fixed=(FixedFace("substrate", 2, "min"),),

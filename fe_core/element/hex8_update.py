@@ -108,7 +108,7 @@ def element_pass(
     x, v, conn, dt, opts, do_damage,
     elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n,
     s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc, l_char,
-    e_hg, e_visc, e_plastic, blk_elem, phase_ptr, phase_blocks, f, dt_elem,
+    e_hg, e_visc, e_plastic, blk_elem, phase_ptr, phase_blocks, chunk_level, level, f, dt_elem,
 ):
     """Update every element from t_n to t_{n+1} and compute its nodal forces.
 
@@ -152,10 +152,15 @@ def element_pass(
     phase_ptr : (n_phases + 1,) int64, phase_blocks : (nb,) int64
         The blocks of phase k are ``phase_blocks[phase_ptr[k]:phase_ptr[k + 1]]``; blocks of one
         phase share no node (``fe_core.solver.topology.element_block_phases``).
+    chunk_level : (ceil(ne / CHUNK),) int64, level : int
+        Only the chunks (``CHUNK`` consecutive elements) with ``chunk_level == level`` are
+        updated, over ``dt`` (element subcycling, ``fe_core.solver.subcycling``: each level has
+        its own step); all zeros and 0 update every element. The other elements keep their
+        state and ``dt_elem`` and add no force.
     f : (n, 3) float64
-        Out: nodal forces (N), internal + hourglass, acting on the nodes (zeroed first).
+        Out: nodal forces (N), internal + hourglass, of the updated elements (zeroed first).
     dt_elem : (ne,) float64
-        Out: stable time step of each element (s); ``-1`` flags a non-positive volume.
+        Out: stable time step of each updated element (s); ``-1`` flags a non-positive volume.
     """
     q1 = opts[OPT_Q1]
     q2 = opts[OPT_Q2]
@@ -167,19 +172,19 @@ def element_pass(
     for ph in range(phase_ptr.shape[0] - 1):
         for ib in prange(phase_ptr[ph], phase_ptr[ph + 1]):
             blk = phase_blocks[ib]
-            _block(blk_elem[blk], blk_elem[blk + 1], x, v, conn, dt, do_damage, q1, q2, c_stiff,
-                   c_visc, hg_plastic, hg_on, elem_mat, elem_mass, params, tab_t, tab_v, tab_n,
-                   dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p,
-                   temp, omega, dmg, hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f,
-                   dt_elem)
+            _block(blk_elem[blk], blk_elem[blk + 1], chunk_level, level, x, v, conn, dt, do_damage,
+                   q1, q2, c_stiff, c_visc, hg_plastic, hg_on, elem_mat, elem_mass, params, tab_t,
+                   tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol,
+                   eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc, l_char, e_hg, e_visc,
+                   e_plastic, f, dt_elem)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _block(eb0, eb1, x, v, conn, dt, do_damage, q1, q2, c_stiff, c_visc, hg_plastic, hg_on,
-           elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi,
-           dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc, l_char,
-           e_hg, e_visc, e_plastic, f, dt_elem):
-    """The chunks of the elements ``[eb0, eb1)``, their forces added into ``f``.
+def _block(eb0, eb1, chunk_level, level, x, v, conn, dt, do_damage, q1, q2, c_stiff, c_visc,
+           hg_plastic, hg_on, elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta,
+           dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg,
+           hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem):
+    """The chunks of the elements ``[eb0, eb1)`` at ``level``, their forces added into ``f``.
 
     A called function, not inlined into the parallel loop (numba 0.68's inliner rejects the call
     there: "Calling a closure with *args is unsupported"); its array arguments are
@@ -187,6 +192,8 @@ def _block(eb0, eb1, x, v, conn, dt, do_damage, q1, q2, c_stiff, c_visc, hg_plas
     element."""
     w = np.zeros((N_ROWS, CHUNK))
     for e0 in range(eb0, eb1, CHUNK):
+        if chunk_level[e0 // CHUNK] != level:
+            continue
         nc = min(CHUNK, eb1 - e0)
         tables = _gather(w, e0, nc, hg_on, x, v, conn, elem_mat, elem_mass, params, s, p,
                          e_int, vol, eps_p, temp, dmg, hg_q, hg_f, q_visc)

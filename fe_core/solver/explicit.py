@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from fe_core.contact.tie import reduced_mass, tie_gather, tie_masses, tie_scatter
+from fe_core.element.hex8_chunk import CHUNK
 from fe_core.element.hex8_update import (
     N_OPT,
     OPT_HG_PLASTIC,
@@ -48,6 +49,7 @@ from fe_core.solver.nodal import (
 from fe_core.solver.results import HISTORY_COLUMNS, RunResult
 from fe_core.solver.setup import assemble
 from fe_core.solver.state import Assembly, ElementState
+from fe_core.solver.subcycling import add_scaled, chunk_levels, level_phases, window_velocity
 from fe_core.solver.threads import one_blas_thread
 
 ProgressFn = Callable[[float, float, int], None]
@@ -111,6 +113,19 @@ class _Engine:
             tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
         self.st = ElementState.initial(asm.vol0, asm.temp0)
         self.dt_elem = np.zeros(ne)
+        # element subcycling (fe_core.solver.subcycling): level of each chunk, the element pass's
+        # phases per level, each level's window start (positions, time) and force scratch
+        self.levels = o.subcycle_levels
+        self.window = 1 << self.levels
+        self.chunk_level = np.zeros(-(-ne // CHUNK), dtype=np.int64)
+        self.phases = [(asm.phase_ptr, asm.phase_blocks, ne)]
+        if self.levels:
+            self.x_start = [self.x.copy() for _ in range(self.levels + 1)]
+            self.t_start = np.zeros(self.levels + 1)
+            self.v_window = np.zeros((n, 3))
+            self.f_level = np.zeros((n, 3))
+        self.elem_updates = 0  # element updates done (fewer than cycles x elements when subcycled)
+        self.step_cuts = 0  # windows whose step was shortened inside (subcycling)
         self.heat = np.zeros(ne)
         self.flags = np.zeros((ne + 255) // 256, dtype=np.int64)
         # Nodes fixed in every direction act as infinitely heavy for the contact prediction.
@@ -130,8 +145,14 @@ class _Engine:
         self.cycle = 0
 
     # -- force evaluation ---------------------------------------------------------------------
-    def _element_forces(self, dt: float, v: np.ndarray) -> None:
+    def _element_forces(
+        self, dt: float, v: np.ndarray, level: int = 0, f: np.ndarray | None = None
+    ) -> None:
+        """Element pass of the chunks on ``level`` over ``dt``, forces into ``f`` (default
+        ``self.f``)."""
         asm, st, mat = self.asm, self.st, self.asm.materials
+        phase_ptr, phase_blocks, n_elems = self.phases[level]
+        self.elem_updates += n_elems
         element_pass(
             self.x,
             v,
@@ -166,11 +187,40 @@ class _Engine:
             st.e_visc,
             st.e_plastic,
             asm.blk_elem,
-            asm.phase_ptr,
-            asm.phase_blocks,
-            self.f,
+            phase_ptr,
+            phase_blocks,
+            self.chunk_level,
+            level,
+            self.f if f is None else f,
             self.dt_elem,
         )
+
+    def _slow_forces(self, dt: float, t_new: float) -> None:
+        """The levels whose window ends with this step (cycle + 1 a multiple of 2^k): update
+        their elements over the window and add their forces into ``f`` with the weight
+        ``window / dt`` (their impulse, split over the two half kicks at the window's end)."""
+        c1 = self.cycle + 1
+        for k in range(1, self.levels + 1):
+            if c1 % (1 << k):
+                break
+            win = t_new - self.t_start[k]
+            if self.phases[k][2]:
+                window_velocity(self.x, self.x_start[k], 1.0 / win, self.v_window)
+                self._element_forces(win, self.v_window, k, self.f_level)
+                add_scaled(self.f, self.f_level, win / dt)
+            self.x_start[k][:] = self.x
+            self.t_start[k] = t_new
+
+    def _assign_levels(self, dt: float) -> None:
+        """Put the chunks on levels for the next window of step ``dt`` (all levels just met, so
+        every element is up to date whatever level it gets)."""
+        asm, o = self.asm, self.model.options
+        limit = dt * o.subcycle_margin / o.dt_safety
+        chunk_levels(self.dt_elem, limit, self.levels, CHUNK, self.chunk_level)
+        self.phases = [
+            level_phases(self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK)
+            for k in range(self.levels + 1)
+        ]
 
     def _cohesive_forces(self, dt: float) -> None:
         """Cohesive passes, after the element forces and before the contact passes (whose
@@ -476,16 +526,27 @@ class _Engine:
         self._element_forces(1.0, np.zeros_like(self.v))
         self.f[:] = 0.0
         self.st.e_hg[:] = 0.0
+        self.elem_updates = 0
         dt = o.dt_safety * float(self.dt_elem.min())
         dt0 = dt
         self.ms_target = o.mass_scaling_floor * float(self.dt_elem.min())
         ke0 = None
         self._record(dt, dt)
         ke0 = self.rows[0][3]
+        # With subcycling the step and the levels change only where all levels meet (every
+        # `window` cycles), and the history is sampled there: every element is up to date.
+        w = self.window
+        hist_every = w * -(-o.history_interval // w)
+        jac_every = o.jacobian_check_interval
+        if w > 1:
+            jac_every = hist_every * -(-jac_every // hist_every)
+            self._assign_levels(dt)
         try:
-            while self.t < o.end_time:
+            while self.t < o.end_time or self.cycle % w:
                 half_kick_drift(self.x, self.v, self.a, self.asm.vmask, dt)
                 self._element_forces(dt, self.v)
+                if w > 1:
+                    self._slow_forces(dt, self.t + dt)
                 dtmin = float(self.dt_elem.min())
                 if not dtmin > 0.0:
                     self.t += dt
@@ -503,7 +564,8 @@ class _Engine:
                     self._cohesive_forces(dt)
                 self._contact_forces(dt)
                 if self.asm.thermal is not None:
-                    self._conduct(dt, final=self.t + dt >= o.end_time)
+                    final = self.t + dt >= o.end_time and (self.cycle + 1) % w == 0
+                    self._conduct(dt, final=final)
                 if self.tied:
                     tie_gather(self.f, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
                 half_kick(self.v, self.a, self.f, self.inv_mass, self.asm.vmask, dt)
@@ -511,13 +573,26 @@ class _Engine:
                     tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
                 self.t += dt
                 self.cycle += 1
-                # The last step may end past end_time by less than one step: truncating it would
-                # change the step size abruptly and offset the leapfrog energy audit.
-                last = self.t >= o.end_time
-                dt_next = o.dt_safety * dtmin
-                if self.cycle % o.history_interval == 0 or last:
+                # The last step may end past end_time by less than one step (with subcycling, by
+                # less than one window): truncating it would change the step size abruptly and
+                # offset the leapfrog energy audit.
+                sync = self.cycle % w == 0
+                last = self.t >= o.end_time and sync
+                if sync:
+                    dt_next = o.dt_safety * dtmin
+                    if w > 1:
+                        self._assign_levels(dt_next)
+                elif dtmin < dt:
+                    # the stable limit fell below the step inside a window (a window is a few
+                    # cycles, the safety factor normally absorbs it): shorten the step now; the
+                    # open windows end at their cycle with their actual length
+                    dt_next = o.dt_safety * dtmin
+                    self.step_cuts += 1
+                else:
+                    dt_next = dt
+                if self.cycle % hist_every == 0 or last:
                     rec = self._record(dt, dt_next)
-                    self._check(rec, self.cycle % o.jacobian_check_interval == 0 or last)
+                    self._check(rec, self.cycle % jac_every == 0 or last)
                     if self.progress is not None:
                         self.progress(self.t, o.end_time, self.cycle)
                     if o.ke_stop_fraction > 0.0 and rec["kinetic"] < o.ke_stop_fraction * ke0:
@@ -583,4 +658,9 @@ class _Engine:
             node_offsets=asm.node_offsets,
             elem_offsets=asm.elem_offsets,
             failure=failure,
+            stats={
+                "element_updates": int(self.elem_updates),
+                "element_update_fraction": self.elem_updates / max(1, self.cycle * asm.n_elements),
+                "subcycle_step_cuts": int(self.step_cuts),
+            },
         )

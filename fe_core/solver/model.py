@@ -240,6 +240,14 @@ class SolverOptions:
         energy balance. The constitutive update keeps the physical density.
     mass_scaling_limit : float
         Stop when the mass added to a body exceeds this fraction of its physical mass.
+    subcycle_levels : int
+        Element subcycling (0, default: off): chunks of elements whose stable step allows it are
+        updated every 2, 4, ..., ``2^subcycle_levels`` cycles, their forces applied as impulses
+        (``fe_core.solver.subcycling``). The time history is then sampled every multiple of
+        ``2^subcycle_levels`` cycles at or above ``history_interval``. Not combined with mass
+        scaling.
+    subcycle_margin : float
+        An element goes on level k only if ``2^k dt * margin <= dt_safety * dt_elem`` (>= 1).
     """
 
     end_time: float
@@ -258,6 +266,8 @@ class SolverOptions:
     max_cycles: int = 2_000_000
     mass_scaling_floor: float = 0.0
     mass_scaling_limit: float = 0.01
+    subcycle_levels: int = 0
+    subcycle_margin: float = 1.1
 
     def __post_init__(self):
         w = "SolverOptions"
@@ -292,6 +302,18 @@ class SolverOptions:
                 w, "mass_scaling_floor", self.mass_scaling_floor, "0 (off) <= floor <= 1"
             )
         _finite(w, "mass_scaling_limit", self.mass_scaling_limit, 0.0)
+        lv = self.subcycle_levels
+        if not isinstance(lv, (int, np.integer)) or isinstance(lv, bool) or not 0 <= lv <= 4:
+            raise InputError(w, "subcycle_levels", lv, "an integer 0 (off) to 4")
+        if not (isinstance(self.subcycle_margin, (int, float)) and self.subcycle_margin >= 1.0):
+            raise InputError(w, "subcycle_margin", self.subcycle_margin, "a number >= 1")
+        if lv > 0 and self.mass_scaling_floor > 0.0:
+            raise InputError(
+                w,
+                "subcycle_levels",
+                lv,
+                "0 when mass scaling is on (mass_scaling_floor > 0): the two are not combined",
+            )
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,10 @@ class RunResult:
         ``stress`` (ne,6) Cauchy stress with the damage applied (Pa), ``pressure``, ``peeq``,
         ``temperature``, ``sdeg``, ``omega``, ``plastic_strain_rate``, ``volume``,
         ``added_mass_ratio`` (mass scaling: added over physical element mass, 0 when off).
+    stats : dict
+        Cost counters: ``element_updates`` (element updates done; ``cycles x elements`` without
+        subcycling), ``element_update_fraction`` (of that product), ``subcycle_step_cuts``
+        (windows whose step had to be shortened inside, ``fe_core.solver.subcycling``).
     """
 
     status: str
@@ -60,6 +64,7 @@ class RunResult:
     node_offsets: np.ndarray
     elem_offsets: np.ndarray
     failure: dict = field(default_factory=dict)
+    stats: dict = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fe_core.element.hex8_chunk import CHUNK
 from fe_core.element.hex8_update import (
     BLOCK_ELEMENTS,
     N_OPT,
@@ -59,6 +60,7 @@ class ElementDriver:
         self.dt_elem = np.zeros(ne)
         self.f = np.zeros_like(self.x)
         self.blocks = element_block_phases(self.conn, self.x.shape[0], BLOCK_ELEMENTS)
+        self.chunk_level = np.zeros(-(-ne // CHUNK), dtype=np.int64)
         self.elem_mat = np.zeros(ne, dtype=np.int64)
         self.damage = damage
 
@@ -72,6 +74,6 @@ class ElementDriver:
             m.params, m.tab_t, m.tab_v, m.tab_n, m.dmg_theta, m.dmg_eps_lo, m.dmg_eps_hi, m.dmg_n,
             st.s, st.p, st.e_int, st.vol, st.eps_p, st.epsdot_p, st.temp, st.omega, st.dmg,
             st.hg_q, st.hg_f, st.q_visc, st.l_char, st.e_hg, st.e_visc, st.e_plastic, *self.blocks,
-            self.f, self.dt_elem,
+            self.chunk_level, 0, self.f, self.dt_elem,
         )
         return self.f

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from numba import njit
 
+from fe_core.element.hex8_chunk import CHUNK
 from fe_core.element.hex8_kinematics import HOURGLASS_BASE, max_face_area, volume_gradient
 from fe_core.element.hex8_update import (
     BLOCK_ELEMENTS,
@@ -216,7 +217,7 @@ def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS, 
             f[:] = 0.0
             np.add.at(f, conn.ravel(), f_elem.reshape(-1, 3))
         else:
-            kernel(*args, *blocks, f, dt_elem)
+            kernel(*args, *blocks, np.zeros(-(-ne // CHUNK), dtype=np.int64), 0, f, dt_elem)
     out = {name: getattr(st, name) for name in FIELDS}
     out["f"] = f
     out["dt_elem"] = dt_elem

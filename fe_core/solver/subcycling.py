@@ -1,0 +1,103 @@
+"""Element subcycling: elements whose stable step allows it are updated every 2, 4, ... cycles.
+
+In an impact the global step is set by a few crushed elements; at 40 um, 600 m/s, R/12 the step
+falls to a third of its initial value while 94 % of the elements could still take four times
+the global step (``docs/performance.md``). Subcycling puts every chunk of ``CHUNK`` elements on
+a level ``k = 0 .. K``: a level-``k`` chunk is updated every ``2^k`` cycles, over the window
+``W_k = 2^k dt``, and its nodal forces act as impulses at the window ends.
+
+Scheme: multiple time stepping with impulses (r-RESPA: Tuckerman, Berne & Martyna 1992, J. Chem.
+Phys. 97, 1990), not the nodal partition of Belytschko, Yen & Mullen (1979, Comput. Methods Appl.
+Mech. Eng. 17/18, 259): every node keeps the global step (the nodal update is cheap), only the
+element updates are spread out. The force of level ``k`` enters the two half kicks at the ends of
+its window with the weight ``W_k / dt = 2^k``::
+
+    f_eff^n = f_0^n + sum_{k : n multiple of 2^k} 2^k f_k^n
+
+which is the central-difference scheme itself for ``K = 0``. A level-``k`` element is updated
+with the window's mean velocity ``(x^n - x^{n - 2^k}) / W_k`` over ``W_k`` (its strain increment
+is the exact one of its nodes' displacement over the window, its mid-window configuration the
+mean of the two ends), so its stress, internal energy, plastic work and heating follow from the
+same point functions as at level 0. The step is held constant within the longest window and
+recomputed, with the levels, when all levels meet (every ``2^K`` cycles); an element is put on
+level ``k`` only if ``2^k dt * margin <= safety * dt_elem``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True)
+def chunk_levels(dt_elem, limit, max_level, chunk, out):
+    """Subcycling level of each chunk: the largest ``k <= max_level`` with
+    ``2^k limit <= dt_elem`` for every element of the chunk.
+
+    Parameters
+    ----------
+    dt_elem : (ne,) float64
+        Stable step of each element (s).
+    limit : float
+        Step a level-0 element is held to, times the margin over the safety factor (s).
+    max_level : int
+    chunk : int
+        Elements per chunk (``hex8_chunk.CHUNK``).
+    out : (ceil(ne / chunk),) int64
+        Out: level per chunk.
+    """
+    ne = dt_elem.shape[0]
+    for c in range(out.shape[0]):
+        lo = dt_elem[c * chunk]
+        for e in range(c * chunk + 1, min(ne, (c + 1) * chunk)):
+            lo = min(lo, dt_elem[e])
+        k = 0
+        step = 2.0 * limit
+        while k < max_level and step <= lo:
+            k += 1
+            step *= 2.0
+        out[c] = k
+
+
+def level_phases(
+    chunk_level: np.ndarray,
+    level: int,
+    blk_elem: np.ndarray,
+    phase_ptr: np.ndarray,
+    phase_blocks: np.ndarray,
+    chunk: int,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The element pass's phases restricted to the blocks holding a chunk of ``level``.
+
+    Returns ``(phase_ptr, phase_blocks, n_elements)`` in the layout of
+    ``fe_core.solver.topology.element_block_phases`` (a subset of a phase is still node-disjoint)
+    and the number of elements on the level.
+    """
+    on = chunk_level == level
+    csum = np.concatenate(([0], np.cumsum(on)))
+    first = blk_elem[:-1] // chunk
+    last = -(-blk_elem[1:] // chunk)
+    has = csum[last] > csum[first]
+    keep = has[phase_blocks]
+    phase_of = np.repeat(np.arange(phase_ptr.shape[0] - 1), np.diff(phase_ptr))
+    kept = phase_of[keep]
+    ptr = np.searchsorted(kept, np.arange(phase_ptr.shape[0])).astype(np.int64)
+    ne = int(blk_elem[-1])
+    n_elems = int(csum[-1]) * chunk - (chunk * on.size - ne if on[-1] else 0)
+    return ptr, phase_blocks[keep].astype(np.int64), n_elems
+
+
+@njit(cache=True, parallel=True)
+def window_velocity(x, x_start, inv_window, out):
+    """Mean nodal velocity over a window: ``(x - x_start) / W`` (m/s), into ``out``."""
+    for i in prange(x.shape[0]):
+        for k in range(3):
+            out[i, k] = (x[i, k] - x_start[i, k]) * inv_window
+
+
+@njit(cache=True, parallel=True)
+def add_scaled(f, g, scale):
+    """``f += scale * g`` (the weighted impulse force of a level)."""
+    for i in prange(f.shape[0]):
+        for k in range(3):
+            f[i, k] += scale * g[i, k]

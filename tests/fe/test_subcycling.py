@@ -1,0 +1,139 @@
+"""Element subcycling (fe_core.solver.subcycling): levels, phases, and subcycled impacts that
+conserve momentum, balance their energy and agree with the single-rate run."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from fe_core.element.hex8_chunk import CHUNK
+from fe_core.errors import InputError
+from fe_core.solver.explicit import run
+from fe_core.solver.model import SolverOptions
+from fe_core.solver.setup import assemble
+from fe_core.solver.subcycling import add_scaled, chunk_levels, level_phases, window_velocity
+from fe_core.solver.topology import element_block_phases
+from tests.fe.helpers import grid
+from tests.fe.impact_models import sphere_impact
+
+
+def test_chunk_level_is_the_largest_power_of_two_every_element_allows():
+    ne = 4 * CHUNK + 5  # a short last chunk
+    dt = np.full(ne, 100.0)
+    dt[:CHUNK] = 1.9  # 2 x limit does not fit: level 0
+    dt[CHUNK : 2 * CHUNK] = 4.5  # 4 fits, 8 does not: level 2
+    dt[2 * CHUNK + 7] = 2.0  # one element holds its chunk to level 1 (2 <= 2.0 < 4)
+    dt[4 * CHUNK + 2] = 0.5  # the short chunk: level 0
+    out = np.full(5, -1, dtype=np.int64)
+    chunk_levels(dt, 1.0, 3, CHUNK, out)
+    assert out.tolist() == [0, 2, 1, 3, 0]  # chunk 3: capped at max_level
+    chunk_levels(dt, 1.0, 1, CHUNK, out)
+    assert out.tolist() == [0, 1, 1, 1, 0]
+
+
+def test_level_phases_cover_every_chunk_once_with_node_disjoint_blocks():
+    nodes, conn = grid(20, 12, 9)  # 2,160 elements, several blocks and phases
+    ne = conn.shape[0]
+    blk_elem, phase_ptr, phase_blocks = element_block_phases(conn, nodes.shape[0], 256)
+    rng = np.random.default_rng(7)
+    nch = -(-ne // CHUNK)
+    levels = rng.integers(0, 3, nch)
+    covered = np.zeros(nch, dtype=int)
+    total = 0
+    for k in range(3):
+        ptr, blocks, n_el = level_phases(levels, k, blk_elem, phase_ptr, phase_blocks, CHUNK)
+        total += n_el
+        assert ptr.shape == phase_ptr.shape and ptr[-1] == blocks.size
+        for ph in range(ptr.size - 1):
+            sel = blocks[ptr[ph] : ptr[ph + 1]]
+            # a subset of the same phase: still node-disjoint
+            assert set(sel.tolist()) <= set(phase_blocks[phase_ptr[ph] : phase_ptr[ph + 1]])
+            for b in sel:
+                chunks = np.arange(blk_elem[b] // CHUNK, -(-blk_elem[b + 1] // CHUNK))
+                assert (levels[chunks] == k).any()
+                covered[chunks[levels[chunks] == k]] += 1
+    assert (covered == 1).all()
+    assert total == ne
+
+
+def test_window_kernels():
+    rng = np.random.default_rng(1)
+    x0, x1 = rng.normal(size=(2, 7, 3))
+    v = np.zeros((7, 3))
+    window_velocity(x1, x0, 4.0, v)
+    assert v == pytest.approx(4.0 * (x1 - x0), rel=1e-15)
+    f = np.ones((7, 3))
+    add_scaled(f, x1, 4.0)
+    assert f == pytest.approx(1.0 + 4.0 * x1, rel=1e-15)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"subcycle_levels": -1}, "subcycle_levels"),
+        ({"subcycle_levels": 5}, "subcycle_levels"),
+        ({"subcycle_levels": 1.5}, "subcycle_levels"),
+        ({"subcycle_margin": 0.9}, "subcycle_margin"),
+        ({"subcycle_margin": float("nan")}, "subcycle_margin"),
+        ({"subcycle_levels": 2, "mass_scaling_floor": 0.5}, "subcycle_levels"),
+    ],
+)
+def test_bad_subcycling_options_name_the_field(kwargs, field):
+    with pytest.raises(InputError, match=field):
+        SolverOptions(end_time=1e-9, **kwargs)
+
+
+def _impact(levels, **opts):
+    return sphere_impact(diameter=40e-6, res=6, speed=600.0, subcycle_levels=levels, **opts)
+
+
+def _particle_extent(r):
+    x = r.nodes["x0"] + r.nodes["u"]
+    p = x[r.body_nodes("particle")]
+    return p[:, 2].max() - p[:, 2].min(), p[:, 0].max()
+
+
+@pytest.fixture(scope="module")
+def single_and_subcycled():
+    return run(_impact(0)), run(_impact(2))
+
+
+def test_subcycled_impact_agrees_with_the_single_rate_run(single_and_subcycled):
+    ref, sub = single_and_subcycled
+    assert ref.ok and sub.ok, (ref.message, sub.message)
+    # the point of it: most element updates are saved once the crushed elements set the step
+    assert ref.stats["element_update_fraction"] == 1.0
+    assert sub.stats["element_update_fraction"] < 0.7
+    # same physics: flattened height and splat radius to 0.5 %, PEEQ and temperature peaks
+    h0, w0 = _particle_extent(ref)
+    h1, w1 = _particle_extent(sub)
+    assert h1 == pytest.approx(h0, rel=5e-3) and w1 == pytest.approx(w0, rel=5e-3)
+    for name in ("peeq", "temperature"):
+        assert sub.elements[name].max() == pytest.approx(ref.elements[name].max(), rel=1e-2)
+    assert sub.history["balance_error"].abs().max() < 5e-3
+    # the history is sampled where all levels meet (every 4 cycles here, at or above 10)
+    assert (sub.history["cycle"].iloc[1:-1] % 12 == 0).all()
+    assert sub.cycles % 4 == 0
+
+
+def test_subcycled_impact_conserves_momentum_normal_to_the_symmetry_planes():
+    """Every level's impulses are internal forces: with the substrate free (no fixed face) the
+    z-momentum of the two bodies stays at its initial value (the symmetry planes act in x, y)."""
+    model = dataclasses.replace(_impact(2), fixed=())
+    r = run(model)
+    assert r.ok, r.message
+    asm = assemble(model)
+    mp = asm.mass[r.body_nodes("particle")].sum()
+    ms = asm.mass[r.body_nodes("substrate")].sum()
+    pz = mp * r.history["com_vz_particle"] + ms * r.history["com_vz_substrate"]
+    assert np.abs(pz - pz.iloc[0]).max() < 1e-9 * abs(pz.iloc[0])
+    assert r.stats["element_update_fraction"] < 0.7
+
+
+def test_step_falling_inside_a_window_is_cut_there():
+    """With no safety margin (dt_safety 1) any drop of the stable step inside a window exceeds
+    it: the step is shortened at once and the run stays sound."""
+    r = run(_impact(2, dt_safety=1.0, end_time=30e-9))
+    assert r.ok, r.message
+    assert r.stats["subcycle_step_cuts"] > 0
+    assert r.history["balance_error"].abs().max() < 1e-2
