@@ -140,6 +140,7 @@ def critical_velocity(
     window_upper: bool = False,
     params: BondingParameters | None = None,
     progress=None,
+    subcycle_levels: int = 0,
 ) -> dict:
     """Critical velocity of ``scene`` (its own velocity is ignored) by the two-analysis model.
 
@@ -165,6 +166,9 @@ def critical_velocity(
     params : BondingParameters, optional
     progress : callable, optional
         ``progress(velocity, analysis, t, t_end, cycle)``.
+    subcycle_levels : int
+        Element subcycling in every analysis (0: off, what the calibration used;
+        docs/performance.md).
 
     Returns
     -------
@@ -181,7 +185,13 @@ def critical_velocity(
             def prog(name, t, te, c):
                 progress(v, name, t, te, c)
 
-        out = simulate(scene.with_(velocity=v), bonding=True, params=params, progress=prog)
+        out = simulate(
+            scene.with_(velocity=v),
+            bonding=True,
+            params=params,
+            progress=prog,
+            subcycle_levels=subcycle_levels,
+        )
         return {k: out[k] for k in _KEEP if k in out}
 
     res = search_vcr(

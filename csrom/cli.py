@@ -153,6 +153,7 @@ def _cmd_vcr(args: argparse.Namespace) -> int:
         v_max=args.v_max,
         window_upper=args.window,
         progress=_progress_printer(not args.json),
+        subcycle_levels=args.subcycle,
     )
     if not args.json:
         print(file=sys.stderr)
@@ -285,6 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
     vc = sub.add_parser("vcr", help="critical velocity by the two-analysis bonding model")
     _scene_args(vc, velocity=False)
     vc.add_argument("--mode", choices=["sweep", "bisect"], default="bisect")
+    _subcycle_arg(vc, "")
     vc.add_argument("--start", type=float, default=300.0, help="first velocity (m/s)")
     vc.add_argument("--step", type=float, default=25.0, help="velocity resolution (m/s)")
     vc.add_argument("--v-max", type=float, default=1500.0, help="highest velocity tried (m/s)")

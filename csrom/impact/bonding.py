@@ -154,6 +154,7 @@ def _run_summary(result, info, name: str) -> dict:
         "elements": int(result.conn.shape[0]),
         "part": info.part,
         "simulated_s": float(result.time),
+        "element_update_fraction": round(float(result.stats["element_update_fraction"]), 4),
     }
 
 

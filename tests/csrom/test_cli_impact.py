@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from csrom.cli import main
 
 TINY = ["--diameter", "20", "--resolution", "6", "--particle-temperature", "473"]
@@ -25,6 +27,28 @@ def test_simulate_json_writes_png_and_vtu(capsys, tmp_path):
     assert out["energies"]["max_balance_error"] < 0.05
     for key in ("section_png", "particle_vtu", "substrate_vtu"):
         assert (tmp_path / out["files"][key].split("/")[-1]).stat().st_size > 1000
+
+
+def test_simulate_subcycled_agrees_with_the_single_rate_run(capsys):
+    outs = []
+    for k in ("0", "2"):
+        argv = ["simulate", *TINY, "--velocity", "600", "--no-bonding", "--subcycle", k, "--json"]
+        assert main(argv) == 0
+        outs.append(json.loads(capsys.readouterr().out))
+    ref, sub = outs
+    assert ref["runs"][0]["element_update_fraction"] == 1.0
+    assert sub["runs"][0]["element_update_fraction"] < 0.8
+    # at R/6 the DR of the plain scheme itself moves by 1.3 % when its step is cut from 0.9 to
+    # 0.6 of the stable limit (docs/performance.md): agreement within 2 % is what can be asked
+    assert abs(sub["dr"] - ref["dr"]) < 0.02 * ref["dr"]
+    assert (
+        abs(sub["crater_depth_over_d"] - ref["crater_depth_over_d"])
+        < 0.02 * ref["crater_depth_over_d"]
+    )
+    with pytest.raises(SystemExit) as exc:  # argparse: 0-4
+        main(["simulate", *TINY, "--subcycle", "7", "--json"])
+    assert exc.value.code == 2
+    assert "--subcycle" in capsys.readouterr().err
 
 
 def test_simulate_with_bonding_reports_outcome(capsys):
