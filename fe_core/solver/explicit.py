@@ -49,7 +49,13 @@ from fe_core.solver.nodal import (
 from fe_core.solver.results import HISTORY_COLUMNS, RunResult
 from fe_core.solver.setup import assemble
 from fe_core.solver.state import Assembly, ElementState
-from fe_core.solver.subcycling import add_scaled, chunk_levels, level_phases, window_velocity
+from fe_core.solver.subcycling import (
+    add_scaled,
+    chunk_levels,
+    face_levels,
+    level_phases,
+    window_velocity,
+)
 from fe_core.solver.threads import one_blas_thread
 
 ProgressFn = Callable[[float, float, int], None]
@@ -124,6 +130,14 @@ class _Engine:
             self.t_start = np.zeros(self.levels + 1)
             self.v_window = np.zeros((n, 3))
             self.f_level = np.zeros((n, 3))
+        # heat conduction on the same levels: face levels, the highest level due this cycle and
+        # each level's window over the step
+        self.face_level = None
+        self.due_level = 0
+        self.level_weight = np.ones(self.levels + 1)
+        if self.levels and asm.thermal is not None:
+            self.pair_chunk = asm.thermal.workspace.pairs // CHUNK
+            self.face_level = np.zeros(self.pair_chunk.shape[0], dtype=np.int64)
         self.elem_updates = 0  # element updates done (fewer than cycles x elements when subcycled)
         self.step_cuts = 0  # windows whose step was shortened inside (subcycling)
         self.heat = np.zeros(ne)
@@ -200,10 +214,13 @@ class _Engine:
         their elements over the window and add their forces into ``f`` with the weight
         ``window / dt`` (their impulse, split over the two half kicks at the window's end)."""
         c1 = self.cycle + 1
+        self.due_level = 0
         for k in range(1, self.levels + 1):
             if c1 % (1 << k):
                 break
             win = t_new - self.t_start[k]
+            self.due_level = k
+            self.level_weight[k] = win / dt
             if self.phases[k][2]:
                 window_velocity(self.x, self.x_start[k], 1.0 / win, self.v_window)
                 self._element_forces(win, self.v_window, k, self.f_level)
@@ -221,6 +238,8 @@ class _Engine:
             level_phases(self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK)
             for k in range(self.levels + 1)
         ]
+        if self.face_level is not None:
+            face_levels(self.pair_chunk, self.chunk_level, self.face_level)
 
     def _cohesive_forces(self, dt: float) -> None:
         """Cohesive passes, after the element forces and before the contact passes (whose
@@ -273,11 +292,19 @@ class _Engine:
         state = (self.x, asm.conn, st.temp, st.e_int, asm.elem_mass, asm.elem_mat, asm.materials)
         try:
             if due and self.th_pending > 0.0:
+                levels = {}
+                if self.face_level is not None:
+                    levels = {
+                        "face_level": self.face_level,
+                        "due_level": self.due_level,
+                        "level_weight": self.level_weight,
+                    }
                 stats = conduction_step(
                     *state,
                     self.th_pending,
                     th.workspace,
                     **o.conduction_kwargs(),
+                    **levels,
                 )
                 self.th_limit = stats.dt_limit
                 self.th_pending = 0.0

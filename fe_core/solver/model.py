@@ -377,6 +377,13 @@ class Model:
                     type(self.thermal).__name__,
                     "a fe_core.thermal.ThermalOptions or None (adiabatic)",
                 )
+            if self.options.subcycle_levels and self.thermal.interval_fraction > 0.0:
+                raise InputError(
+                    "ThermalOptions",
+                    "interval_fraction",
+                    self.thermal.interval_fraction,
+                    "0 with element subcycling (conduction then follows the subcycling levels)",
+                )
         object.__setattr__(self, "bodies", bodies)
         object.__setattr__(self, "symmetry_planes", tuple(self.symmetry_planes))
         object.__setattr__(self, "fixed", tuple(self.fixed))

@@ -18,7 +18,10 @@ which is the central-difference scheme itself for ``K = 0``. A level-``k`` eleme
 with the window's mean velocity ``(x^n - x^{n - 2^k}) / W_k`` over ``W_k`` (its strain increment
 is the exact one of its nodes' displacement over the window, its mid-window configuration the
 mean of the two ends), so its stress, internal energy, plastic work and heating follow from the
-same point functions as at level 0. The step is held constant within the longest window and
+same point functions as at level 0. Heat conduction follows the same levels: a face between
+two elements conducts at the end of the shorter of their windows, the heat of the whole window
+at once (``fe_core.thermal.conduction_step``, ``face_level``). The step is held constant within
+the longest window and
 recomputed, with the levels, when all levels meet (every ``2^K`` cycles); an element is put on
 level ``k`` only if ``2^k dt * margin <= safety * dt_elem``.
 """
@@ -85,6 +88,15 @@ def level_phases(
     ne = int(blk_elem[-1])
     n_elems = int(csum[-1]) * chunk - (chunk * on.size - ne if on[-1] else 0)
     return ptr, phase_blocks[keep].astype(np.int64), n_elems
+
+
+@njit(cache=True, parallel=True)
+def face_levels(pair_chunk, chunk_level, out):
+    """Level of each conduction face: the lower level of its two elements (a face conducts at
+    the end of the shorter window of the two), into ``out`` (nf,) int64. ``pair_chunk`` (nf, 2)
+    holds the chunks of the face's two elements (element // CHUNK, made once)."""
+    for f in prange(pair_chunk.shape[0]):
+        out[f] = min(chunk_level[pair_chunk[f, 0]], chunk_level[pair_chunk[f, 1]])
 
 
 @njit(cache=True, parallel=True)

@@ -144,8 +144,9 @@ def make_conduction_workspace(
 
 
 @njit(cache=True, parallel=True)
-def _geometry(x, conn, pairs, faces, d_floor, centroid, geo):
-    """Centroids (ne, 3) and ``geo = A_ij / d_ij`` (nf,) on the current coordinates, eq. (3)-(4)."""
+def _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, due):
+    """Centroids (ne, 3) and ``geo = A_ij / d_ij`` (nf,) on the current coordinates, eq. (3)-(4),
+    of the faces due (``face_level <= due``)."""
     for e in prange(conn.shape[0]):
         for c in range(3):
             s = 0.0
@@ -153,6 +154,8 @@ def _geometry(x, conn, pairs, faces, d_floor, centroid, geo):
                 s += x[conn[e, a], c]
             centroid[e, c] = 0.125 * s
     for f in prange(pairs.shape[0]):
+        if face_level[f] > due:
+            continue
         n0, n1, n2, n3 = faces[f, 0], faces[f, 1], faces[f, 2], faces[f, 3]
         ax = x[n2, 0] - x[n0, 0]
         ay = x[n2, 1] - x[n0, 1]
@@ -182,9 +185,11 @@ def _geometry(x, conn, pairs, faces, d_floor, centroid, geo):
 
 @njit(cache=True, parallel=True)
 def _rates(temp, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr,
-           adj, nbr, geo, kel, cap, cond, flux, ratio, t_prop):  # fmt: skip
+           adj, nbr, geo, face_level, due, weight, kel, cap, cond, flux, ratio,
+           t_prop):  # fmt: skip
     """Element k and m c_p (re-evaluated only where the temperature changed since ``t_prop``),
-    face conductances G (2), element net flux and m c / sum G."""
+    face conductances G (2) times the weight of their level (0 for the faces not due), element
+    net flux and m c / sum G."""
     ne = temp.shape[0]
     for e in prange(ne):
         te = temp[e]
@@ -194,10 +199,14 @@ def _rates(temp, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v, k_n
             cap[e] = elem_mass[e] * specific_heat(params, tab_t, tab_v, tab_n, m, te)
             t_prop[e] = te
     for f in prange(pairs.shape[0]):
+        lv = face_level[f]
+        if lv > due:
+            cond[f] = 0.0
+            continue
         ki = kel[pairs[f, 0]]
         kj = kel[pairs[f, 1]]
         s = ki + kj
-        cond[f] = (2.0 * ki * kj / s) * geo[f] if s > 0.0 else 0.0
+        cond[f] = (2.0 * ki * kj / s) * geo[f] * weight[lv] if s > 0.0 else 0.0
     for e in prange(ne):
         te = temp[e]
         q = 0.0
@@ -225,12 +234,12 @@ def _apply(temp, e_int, elem_mass, cap, flux, h):
 
 @njit(cache=True)
 def _conduct(x, conn, temp, e_int, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v,
-             k_n, pairs, faces, ptr, adj, nbr, dt, safety, max_sub, d_floor, centroid, geo, kel, cap,
-             cond, flux, ratio, t_prop, out):  # fmt: skip
+             k_n, pairs, faces, ptr, adj, nbr, dt, safety, max_sub, d_floor, centroid, geo,
+             face_level, due, weight, kel, cap, cond, flux, ratio, t_prop, out):  # fmt: skip
     """Whole step; ``out = (n_sub, dt_limit, heat_moved)``; n_sub < 0: limit broken, no update."""
-    _geometry(x, conn, pairs, faces, d_floor, centroid, geo)
-    args = (params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr, adj, nbr, geo, kel, cap,
-            cond)
+    _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, due)
+    args = (params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr, adj, nbr, geo, face_level,
+            due, weight, kel, cap, cond)
     _rates(temp, elem_mass, elem_mat, *args, flux, ratio, t_prop)
     lim = np.inf
     for e in range(ratio.shape[0]):
@@ -285,8 +294,16 @@ def conduction_step(
     safety: float = 0.9,
     max_substeps: int = 1000,
     distance_floor: float = 0.1,
+    face_level: np.ndarray | None = None,
+    due_level: int = 0,
+    level_weight: np.ndarray | None = None,
 ) -> ConductionStats:
     """Conduct heat for ``dt`` inside each body; updates ``temp`` and ``e_int`` in place.
+
+    With element subcycling (``fe_core.solver.subcycling``) the faces have levels too: a face of
+    level ``k`` (the lower level of its two elements) conducts only at the end of its window,
+    the heat of the whole window in one go (its conductance times ``level_weight[k]``, the
+    window over ``dt``); the stability limit and the sub-steps then include those weights.
 
     Parameters
     ----------
@@ -314,6 +331,12 @@ def conduction_step(
         Guard: more sub-steps than this raise ``SimulationFailed`` (nothing is updated).
     distance_floor : float
         ``f_d`` of eq. (4), in (0, 1]: guards d_ij on very distorted / crushed elements.
+    face_level : (nf,) int64, optional
+        Level of each face of ``work.pairs`` (None: every face at level 0).
+    due_level : int
+        The faces of level ``<= due_level`` conduct in this call.
+    level_weight : (n_levels,) float64, optional
+        Weight of each level's conductances (None: 1 for level 0).
 
     Returns
     -------
@@ -345,14 +368,29 @@ def conduction_step(
     if ne and (elem_mat.min() < 0 or elem_mat.max() >= nmat):
         raise InputError(_WHERE, "elem_mat", int(elem_mat.max()), f"indices in [0, {nmat})")
     check_conductivity(_WHERE, work.conductivity, nmat)
+    nf = work.pairs.shape[0]
+    if face_level is None:
+        face_level, due_level, level_weight = np.zeros(nf, dtype=np.int64), 0, np.ones(1)
+    else:
+        check_array(_WHERE, "face_level", face_level, (nf,), np.int64)
+        if level_weight is None or not 0 <= due_level < len(level_weight):
+            raise InputError(
+                _WHERE, "due_level", due_level, "an index into level_weight (given with it)"
+            )
+        level_weight = np.asarray(level_weight, dtype=np.float64)
+        if nf and face_level.max() >= level_weight.size:
+            raise InputError(
+                _WHERE, "face_level", int(face_level.max()), f"< {level_weight.size} levels"
+            )
     k = work.conductivity
     out = np.zeros(3)
     _conduct(
         np.ascontiguousarray(x), conn, temp, e_int, elem_mass, elem_mat,
         mats.params, mats.tab_t, mats.tab_v, mats.tab_n, k.k_t, k.k_v, k.k_n,
         work.pairs, work.faces, work.ptr, work.adj, work.nbr, float(dt), float(safety),
-        float(max_substeps), float(distance_floor), work.centroid, work.geo, work.kel, work.cap,
-        work.cond, work.flux, work.ratio, work.t_prop, out,
+        float(max_substeps), float(distance_floor), work.centroid, work.geo, face_level,
+        int(due_level), level_weight, work.kel, work.cap, work.cond, work.flux, work.ratio,
+        work.t_prop, out,
     )  # fmt: skip
     if out[0] == -1.0 and not out[1] > 0.0:
         bad = int(np.argmin(np.where(np.isnan(work.ratio), -np.inf, work.ratio)))

@@ -137,3 +137,22 @@ def test_step_falling_inside_a_window_is_cut_there():
     assert r.ok, r.message
     assert r.stats["subcycle_step_cuts"] > 0
     assert r.history["balance_error"].abs().max() < 1e-2
+
+
+def test_multi_rate_conduction_is_not_combined_with_subcycling():
+    from fe_core.thermal import ThermalOptions
+
+    model = _impact(2)
+    with pytest.raises(InputError, match="interval_fraction"):
+        dataclasses.replace(model, thermal=ThermalOptions(conduction=True, interval_fraction=0.25))
+    # with conduction the faces follow the levels: the subcycled run stays close and balanced
+    ref = run(dataclasses.replace(_impact(0), thermal=ThermalOptions(conduction=True)))
+    sub = run(dataclasses.replace(model, thermal=ThermalOptions(conduction=True)))
+    assert ref.ok and sub.ok, (ref.message, sub.message)
+    assert sub.stats["element_update_fraction"] < 0.7
+    assert sub.history["balance_error"].abs().max() < 5e-3
+    t0, t1 = ref.elements["temperature"], sub.elements["temperature"]
+    assert t1.max() == pytest.approx(t0.max(), abs=2.0)
+    # heat left the hot spots in both (conduction ran): the peaks are below the adiabatic run's
+    adiabatic = run(_impact(2))
+    assert t1.max() < adiabatic.elements["temperature"].max()

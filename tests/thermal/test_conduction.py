@@ -365,10 +365,54 @@ def test_face_geometry_is_area_over_floored_normal_distance(shift):
     top = b.x[:, 2] > 1.5 * h
     b.x[top, 0] += shift * h  # slide the upper element along x: d tilts, the face stays put
     w = b.work()
-    _geometry(b.x, b.conn, w.pairs, w.faces, 0.1, w.centroid, w.geo)
+    level = np.zeros(w.pairs.shape[0], dtype=np.int64)
+    _geometry(b.x, b.conn, w.pairs, w.faces, 0.1, w.centroid, w.geo, level, 0)
     cent = b.x[b.conn].mean(axis=1)
     d = cent[w.pairs[0, 1]] - cent[w.pairs[0, 0]]
     dn = abs(d[2])  # the shared face is z = h, area h^2
     expected = h * h / max(dn, 0.1 * np.linalg.norm(d))
     assert (dn < 0.1 * np.linalg.norm(d)) == (shift == 30.0)  # the floor acts in the last
     assert w.geo[0] == pytest.approx(expected, rel=1e-13)
+
+
+def test_face_levels_conduct_their_window_at_its_end():
+    """Subcycling levels (fe_core.solver.subcycling): faces of level 1 conduct every second
+    step with twice the step. Energy is conserved to round-off, faces not due move no heat, and
+    the profile follows the single-rate one."""
+    ref, lv = _bar(40), _bar(40)
+    for b in (ref, lv):
+        b.temp[:] = np.where(b.cent[:, 0] < 0.0, 300.0, 400.0)
+        b.e_int[:] = CP * b.temp
+    wr, wl = ref.work(), lv.work()
+    # the right half of the bar (x > 2.5 um) on level 1
+    right = lv.cent[wl.pairs, 0].min(axis=1) > 2.5e-6
+    face_level = right.astype(np.int64)
+    lim = ref.step(1e-30, wr).dt_limit
+    dt = 0.3 * lim
+    weight = np.array([1.0, 2.0])
+    e0 = float(np.dot(lv.mass, lv.e_int))
+    # a call with only level 0 due leaves the level-1 faces alone: the right end keeps its
+    # uniform temperature exactly
+    t_right = lv.temp[lv.cent[:, 0] > 3e-6].copy()
+    lv.step(dt, wl, face_level=face_level, due_level=0, level_weight=weight)
+    assert (lv.temp[lv.cent[:, 0] > 3e-6] == t_right).all()
+    lv.step(dt, wl, face_level=face_level, due_level=1, level_weight=weight)
+    ref.step(dt, wr)
+    ref.step(dt, wr)
+    for i in range(200):
+        lv.step(dt, wl, face_level=face_level, due_level=i % 2, level_weight=weight)
+        ref.step(dt, wr)
+    assert abs(float(np.dot(lv.mass, lv.e_int)) - e0) <= 1e-13 * e0
+    assert 300.0 <= lv.temp.min() and lv.temp.max() <= 400.0
+    diff = np.abs(lv.temp - ref.temp).max() / 100.0
+    print(f"two-level vs single-rate: max difference {diff:.2e} of the step")
+    assert 0.0 < diff < 1e-2  # measured 4.7e-3; a level weight of 1 or 3 gives 2-4e-2
+    # the weight enters the stability limit: a level-1 window at 0.8 of the single-rate limit
+    # needs two sub-steps
+    st = lv.step(0.8 * lim, wl, face_level=np.ones_like(face_level), due_level=1,
+                 level_weight=weight)  # fmt: skip
+    assert st.n_sub == 2
+    with pytest.raises(InputError, match="due_level"):
+        lv.step(dt, wl, face_level=face_level, due_level=2, level_weight=weight)
+    with pytest.raises(InputError, match="face_level"):
+        lv.step(dt, wl, face_level=face_level[:-1], due_level=0, level_weight=weight)
