@@ -138,6 +138,7 @@ class _Engine:
         if self.levels and asm.thermal is not None:
             self.pair_chunk = asm.thermal.workspace.pairs // CHUNK
             self.face_level = np.zeros(self.pair_chunk.shape[0], dtype=np.int64)
+            self.elem_level = np.zeros(ne, dtype=np.int64)
         self.elem_updates = 0  # element updates done (fewer than cycles x elements when subcycled)
         self.step_cuts = 0  # windows whose step was shortened inside (subcycling)
         self.heat = np.zeros(ne)
@@ -239,7 +240,10 @@ class _Engine:
             for k in range(self.levels + 1)
         ]
         if self.face_level is not None:
-            face_levels(self.pair_chunk, self.chunk_level, self.face_level)
+            ws = asm.thermal.workspace
+            face_levels(
+                self.pair_chunk, self.chunk_level, ws.ptr, ws.adj, self.face_level, self.elem_level
+            )
 
     def _cohesive_forces(self, dt: float) -> None:
         """Cohesive passes, after the element forces and before the contact passes (whose
@@ -296,6 +300,7 @@ class _Engine:
                 if self.face_level is not None:
                     levels = {
                         "face_level": self.face_level,
+                        "elem_level": self.elem_level,
                         "due_level": self.due_level,
                         "level_weight": self.level_weight,
                     }

@@ -91,12 +91,30 @@ def level_phases(
 
 
 @njit(cache=True, parallel=True)
-def face_levels(pair_chunk, chunk_level, out):
-    """Level of each conduction face: the lower level of its two elements (a face conducts at
-    the end of the shorter window of the two), into ``out`` (nf,) int64. ``pair_chunk`` (nf, 2)
-    holds the chunks of the face's two elements (element // CHUNK, made once)."""
+def face_levels(pair_chunk, chunk_level, ptr, adj, face_level, elem_level):
+    """Levels of the conduction faces and the lowest face level of each element.
+
+    A face's level is the lower level of its two elements (it conducts at the end of the
+    shorter window of the two).
+
+    Parameters
+    ----------
+    pair_chunk : (nf, 2) int64
+        Chunks of each face's two elements (element // CHUNK, made once).
+    chunk_level : (n_chunks,) int64
+    ptr, adj : element -> face CSR of the conduction workspace
+    face_level : (nf,) int64
+        Out.
+    elem_level : (ne,) int64
+        Out: lowest level among the element's faces (``2^62`` for an element without faces).
+    """
     for f in prange(pair_chunk.shape[0]):
-        out[f] = min(chunk_level[pair_chunk[f, 0]], chunk_level[pair_chunk[f, 1]])
+        face_level[f] = min(chunk_level[pair_chunk[f, 0]], chunk_level[pair_chunk[f, 1]])
+    for e in prange(elem_level.shape[0]):
+        lo = 1 << 62
+        for p in range(ptr[e], ptr[e + 1]):
+            lo = min(lo, face_level[adj[p]])
+        elem_level[e] = lo
 
 
 @njit(cache=True, parallel=True)

@@ -185,15 +185,16 @@ def _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, due):
 
 @njit(cache=True, parallel=True)
 def _rates(temp, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr,
-           adj, nbr, geo, face_level, due, weight, kel, cap, cond, flux, ratio,
+           adj, nbr, geo, face_level, elem_level, due, weight, kel, cap, cond, flux, ratio,
            t_prop):  # fmt: skip
     """Element k and m c_p (re-evaluated only where the temperature changed since ``t_prop``),
     face conductances G (2) times the weight of their level (0 for the faces not due), element
-    net flux and m c / sum G."""
+    net flux and m c / sum G. An element none of whose faces is due (``elem_level > due``) gets
+    no flux and an infinite ratio without looking at its faces."""
     ne = temp.shape[0]
     for e in prange(ne):
         te = temp[e]
-        if te != t_prop[e]:  # NaN t_prop: first call
+        if elem_level[e] <= due and te != t_prop[e]:  # NaN t_prop: first call
             m = elem_mat[e]
             kel[e] = conductivity(k_t, k_v, k_n, m, te)
             cap[e] = elem_mass[e] * specific_heat(params, tab_t, tab_v, tab_n, m, te)
@@ -208,6 +209,10 @@ def _rates(temp, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v, k_n
         s = ki + kj
         cond[f] = (2.0 * ki * kj / s) * geo[f] * weight[lv] if s > 0.0 else 0.0
     for e in prange(ne):
+        if elem_level[e] > due:
+            flux[e] = 0.0
+            ratio[e] = np.inf
+            continue
         te = temp[e]
         q = 0.0
         g = 0.0
@@ -235,11 +240,12 @@ def _apply(temp, e_int, elem_mass, cap, flux, h):
 @njit(cache=True)
 def _conduct(x, conn, temp, e_int, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v,
              k_n, pairs, faces, ptr, adj, nbr, dt, safety, max_sub, d_floor, centroid, geo,
-             face_level, due, weight, kel, cap, cond, flux, ratio, t_prop, out):  # fmt: skip
+             face_level, elem_level, due, weight, kel, cap, cond, flux, ratio, t_prop,
+             out):  # fmt: skip
     """Whole step; ``out = (n_sub, dt_limit, heat_moved)``; n_sub < 0: limit broken, no update."""
     _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, due)
     args = (params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr, adj, nbr, geo, face_level,
-            due, weight, kel, cap, cond)
+            elem_level, due, weight, kel, cap, cond)
     _rates(temp, elem_mass, elem_mat, *args, flux, ratio, t_prop)
     lim = np.inf
     for e in range(ratio.shape[0]):
@@ -295,6 +301,7 @@ def conduction_step(
     max_substeps: int = 1000,
     distance_floor: float = 0.1,
     face_level: np.ndarray | None = None,
+    elem_level: np.ndarray | None = None,
     due_level: int = 0,
     level_weight: np.ndarray | None = None,
 ) -> ConductionStats:
@@ -333,6 +340,10 @@ def conduction_step(
         ``f_d`` of eq. (4), in (0, 1]: guards d_ij on very distorted / crushed elements.
     face_level : (nf,) int64, optional
         Level of each face of ``work.pairs`` (None: every face at level 0).
+    elem_level : (ne,) int64, optional
+        Lowest level among each element's faces (given with ``face_level``; an element whose
+        faces are all above ``due_level`` is skipped). ``fe_core.solver.subcycling.face_levels``
+        makes both.
     due_level : int
         The faces of level ``<= due_level`` conduct in this call.
     level_weight : (n_levels,) float64, optional
@@ -371,8 +382,10 @@ def conduction_step(
     nf = work.pairs.shape[0]
     if face_level is None:
         face_level, due_level, level_weight = np.zeros(nf, dtype=np.int64), 0, np.ones(1)
+        elem_level = np.zeros(ne, dtype=np.int64)
     else:
         check_array(_WHERE, "face_level", face_level, (nf,), np.int64)
+        check_array(_WHERE, "elem_level", elem_level, (ne,), np.int64)
         if level_weight is None or not 0 <= due_level < len(level_weight):
             raise InputError(
                 _WHERE, "due_level", due_level, "an index into level_weight (given with it)"
@@ -389,7 +402,7 @@ def conduction_step(
         mats.params, mats.tab_t, mats.tab_v, mats.tab_n, k.k_t, k.k_v, k.k_n,
         work.pairs, work.faces, work.ptr, work.adj, work.nbr, float(dt), float(safety),
         float(max_substeps), float(distance_floor), work.centroid, work.geo, face_level,
-        int(due_level), level_weight, work.kel, work.cap, work.cond, work.flux, work.ratio,
+        elem_level, int(due_level), level_weight, work.kel, work.cap, work.cond, work.flux, work.ratio,
         work.t_prop, out,
     )  # fmt: skip
     if out[0] == -1.0 and not out[1] > 0.0:

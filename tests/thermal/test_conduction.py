@@ -387,20 +387,27 @@ def test_face_levels_conduct_their_window_at_its_end():
     # the right half of the bar (x > 2.5 um) on level 1
     right = lv.cent[wl.pairs, 0].min(axis=1) > 2.5e-6
     face_level = right.astype(np.int64)
+    elem_level = np.full(lv.temp.size, 1 << 62, dtype=np.int64)
+    np.minimum.at(elem_level, wl.pairs[:, 0], face_level)
+    np.minimum.at(elem_level, wl.pairs[:, 1], face_level)
+    levels = {
+        "face_level": face_level,
+        "elem_level": elem_level,
+        "level_weight": np.array([1.0, 2.0]),
+    }
     lim = ref.step(1e-30, wr).dt_limit
     dt = 0.3 * lim
-    weight = np.array([1.0, 2.0])
     e0 = float(np.dot(lv.mass, lv.e_int))
     # a call with only level 0 due leaves the level-1 faces alone: the right end keeps its
     # uniform temperature exactly
     t_right = lv.temp[lv.cent[:, 0] > 3e-6].copy()
-    lv.step(dt, wl, face_level=face_level, due_level=0, level_weight=weight)
+    lv.step(dt, wl, due_level=0, **levels)
     assert (lv.temp[lv.cent[:, 0] > 3e-6] == t_right).all()
-    lv.step(dt, wl, face_level=face_level, due_level=1, level_weight=weight)
+    lv.step(dt, wl, due_level=1, **levels)
     ref.step(dt, wr)
     ref.step(dt, wr)
     for i in range(200):
-        lv.step(dt, wl, face_level=face_level, due_level=i % 2, level_weight=weight)
+        lv.step(dt, wl, due_level=i % 2, **levels)
         ref.step(dt, wr)
     assert abs(float(np.dot(lv.mass, lv.e_int)) - e0) <= 1e-13 * e0
     assert 300.0 <= lv.temp.min() and lv.temp.max() <= 400.0
@@ -409,10 +416,11 @@ def test_face_levels_conduct_their_window_at_its_end():
     assert 0.0 < diff < 1e-2  # measured 4.7e-3; a level weight of 1 or 3 gives 2-4e-2
     # the weight enters the stability limit: a level-1 window at 0.8 of the single-rate limit
     # needs two sub-steps
-    st = lv.step(0.8 * lim, wl, face_level=np.ones_like(face_level), due_level=1,
-                 level_weight=weight)  # fmt: skip
-    assert st.n_sub == 2
+    ones = {**levels, "face_level": np.ones_like(face_level), "elem_level": elem_level * 0 + 1}
+    assert lv.step(0.8 * lim, wl, due_level=1, **ones).n_sub == 2
     with pytest.raises(InputError, match="due_level"):
-        lv.step(dt, wl, face_level=face_level, due_level=2, level_weight=weight)
+        lv.step(dt, wl, due_level=2, **levels)
     with pytest.raises(InputError, match="face_level"):
-        lv.step(dt, wl, face_level=face_level[:-1], due_level=0, level_weight=weight)
+        lv.step(dt, wl, due_level=0, **{**levels, "face_level": face_level[:-1]})
+    with pytest.raises(InputError, match="elem_level"):
+        lv.step(dt, wl, due_level=0, **{**levels, "elem_level": None})
