@@ -183,6 +183,7 @@ def _cmd_accuracy_cost(args: argparse.Namespace) -> int:
         progress=_progress_printer(not args.json),
         vcr=not args.skip_vcr,
         vcr_levels=None if args.vcr_levels is None else _int_list("--vcr-levels", args.vcr_levels),
+        subcycle_levels=args.subcycle,
     )
     if not args.json:
         print(file=sys.stderr)
@@ -308,6 +309,7 @@ def build_parser() -> argparse.ArgumentParser:
     ac.add_argument(
         "--vcr-levels", default=None, help="levels with a Vcr search (comma list; default all)"
     )
+    _subcycle_arg(ac, "")
     ac.add_argument("--json", action="store_true")
     ac.set_defaults(func=_cmd_accuracy_cost)
 

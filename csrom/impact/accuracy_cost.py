@@ -23,6 +23,7 @@ def accuracy_cost(
     progress=None,
     vcr: bool = True,
     vcr_levels: list[int] | None = None,
+    subcycle_levels: int = 0,
 ) -> dict:
     """Run the accuracy-cost study (module docstring).
 
@@ -43,6 +44,9 @@ def accuracy_cost(
     vcr_levels : list of int, optional
         Levels that get a Vcr search (default: all); the others report DR and cost only. Each
         search starts its bisection at the previous level's Vcr.
+    subcycle_levels : int
+        Element subcycling in every run (0: off; docs/performance.md): the same table at a
+        fraction of the wall time.
 
     Returns
     -------
@@ -71,7 +75,8 @@ def accuracy_cost(
             def prog(name, t, te, c, res=res):
                 progress(f"res {res} DR", t, te, c)
 
-        dr_run = simulate(scene, bonding=False, progress=prog)
+        sc = {"subcycle_levels": subcycle_levels} if subcycle_levels else {}
+        dr_run = simulate(scene, bonding=False, progress=prog, **sc)
         run = dr_run["runs"][0]
         row = {
             "resolution": res,
@@ -82,6 +87,7 @@ def accuracy_cost(
             "dr": dr_run["dr"],
             "flattening": dr_run["flattening"],
             "wall_s_dr_run": run["wall_s"],
+            "element_update_fraction": run.get("element_update_fraction", 1.0),
         }
         if vcr and res in vcr_at:
             vprog = None
@@ -90,7 +96,7 @@ def accuracy_cost(
                 def vprog(v, name, t, te, c, res=res):
                     progress(f"res {res} {v:g} {name}", t, te, c)
 
-            out = critical_velocity(scene, mode=mode, progress=vprog, hint=hint)
+            out = critical_velocity(scene, mode=mode, progress=vprog, hint=hint, **sc)
             hint = out["vcr_m_s"] or hint
             row["vcr_m_s"] = out["vcr_m_s"]
             row["vcr_velocities_run"] = out["n_velocities"]
@@ -108,6 +114,7 @@ def accuracy_cost(
         "dr_velocity_m_s": dr_velocity,
         "mode": mode,
         "particle_temperature_K": particle_temperature,
+        "subcycle_levels": subcycle_levels,
         "levels": rows,
         "finest_resolution": fine["resolution"],
         "finest_vcr_resolution": None if fine_vcr is None else fine_vcr["resolution"],

@@ -118,12 +118,15 @@ def test_accuracy_cost_json_tiny(capsys):
             "--particle-temperature",
             "293",
             "--skip-vcr",
+            "--subcycle",
+            "2",
             "--json",
         ]
     )
     out = json.loads(capsys.readouterr().out)
-    assert rc == 0
+    assert rc == 0 and out["subcycle_levels"] == 2
     rows = out["levels"]
+    assert all(r["element_update_fraction"] < 1.0 for r in rows)
     assert [r["resolution"] for r in rows] == [6, 7] and out["finest_resolution"] == 7
     assert rows[0]["elements"] < rows[1]["elements"]
     assert rows[1]["dr_diff_from_finest"] == 0.0
