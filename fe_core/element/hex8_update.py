@@ -108,7 +108,8 @@ def element_pass(
     x, v, conn, dt, opts, do_damage,
     elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n,
     s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc, l_char,
-    e_hg, e_visc, e_plastic, blk_elem, phase_ptr, phase_blocks, chunk_level, level, f, dt_elem,
+    e_hg, e_visc, e_plastic, blk_elem, phase_ptr, phase_blocks, chunk_level, level, clear_f, f,
+    dt_elem,
 ):
     """Update every element from t_n to t_{n+1} and compute its nodal forces.
 
@@ -157,8 +158,11 @@ def element_pass(
         updated, over ``dt`` (element subcycling, ``fe_core.solver.subcycling``: each level has
         its own step); all zeros and 0 update every element. The other elements keep their
         state and ``dt_elem`` and add no force.
+    clear_f : bool
+        Zero ``f`` first (else the forces are added to it: the subcycled levels keep their force
+        array zero outside their own nodes and skip this sweep of every node).
     f : (n, 3) float64
-        Out: nodal forces (N), internal + hourglass, of the updated elements (zeroed first).
+        Out: nodal forces (N), internal + hourglass, of the updated elements.
     dt_elem : (ne,) float64
         Out: stable time step of each updated element (s); ``-1`` flags a non-positive volume.
     """
@@ -168,7 +172,8 @@ def element_pass(
     c_visc = opts[OPT_HG_VISC]
     hg_plastic = opts[OPT_HG_PLASTIC]
     hg_on = c_stiff > 0.0 or c_visc > 0.0
-    f[:] = 0.0
+    if clear_f:
+        f[:] = 0.0
     for ph in range(phase_ptr.shape[0] - 1):
         for ib in prange(phase_ptr[ph], phase_ptr[ph + 1]):
             blk = phase_blocks[ib]

@@ -52,7 +52,9 @@ from fe_core.solver.state import Assembly, ElementState
 from fe_core.solver.subcycling import (
     add_scaled,
     chunk_levels,
+    copy_rows,
     face_levels,
+    level_nodes,
     level_phases,
     window_velocity,
 )
@@ -129,7 +131,8 @@ class _Engine:
             self.x_start = [self.x.copy() for _ in range(self.levels + 1)]
             self.t_start = np.zeros(self.levels + 1)
             self.v_window = np.zeros((n, 3))
-            self.f_level = np.zeros((n, 3))
+            self.f_level = np.zeros((n, 3))  # zero outside the level pass that fills it
+            self.nodes = []  # nodes of each level's elements
         # heat conduction on the same levels: face levels, the highest level due this cycle and
         # each level's window over the step
         self.face_level = None
@@ -168,6 +171,8 @@ class _Engine:
         asm, st, mat = self.asm, self.st, self.asm.materials
         phase_ptr, phase_blocks, n_elems = self.phases[level]
         self.elem_updates += n_elems
+        if f is None:
+            f = self.f
         element_pass(
             self.x,
             v,
@@ -206,7 +211,8 @@ class _Engine:
             phase_blocks,
             self.chunk_level,
             level,
-            self.f if f is None else f,
+            f is self.f,
+            f,
             self.dt_elem,
         )
 
@@ -222,11 +228,12 @@ class _Engine:
             win = t_new - self.t_start[k]
             self.due_level = k
             self.level_weight[k] = win / dt
+            nodes = self.nodes[k]
             if self.phases[k][2]:
-                window_velocity(self.x, self.x_start[k], 1.0 / win, self.v_window)
+                window_velocity(self.x, self.x_start[k], 1.0 / win, nodes, self.v_window)
                 self._element_forces(win, self.v_window, k, self.f_level)
-                add_scaled(self.f, self.f_level, win / dt)
-            self.x_start[k][:] = self.x
+                add_scaled(self.f, self.f_level, win / dt, nodes)
+            copy_rows(self.x_start[k], self.x, nodes)
             self.t_start[k] = t_new
 
     def _assign_levels(self, dt: float) -> None:
@@ -239,6 +246,10 @@ class _Engine:
             level_phases(self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK)
             for k in range(self.levels + 1)
         ]
+        # every window starts here: the window start of a node new to a level is where it is now
+        self.nodes = level_nodes(asm.conn, asm.n_nodes, self.chunk_level, self.levels, CHUNK)
+        for k in range(1, self.levels + 1):
+            copy_rows(self.x_start[k], self.x, self.nodes[k])
         if self.face_level is not None:
             ws = asm.thermal.workspace
             face_levels(

@@ -21,9 +21,9 @@ mean of the two ends), so its stress, internal energy, plastic work and heating 
 same point functions as at level 0. Heat conduction follows the same levels: a face between
 two elements conducts at the end of the shorter of their windows, the heat of the whole window
 at once (``fe_core.thermal.conduction_step``, ``face_level``). The step is held constant within
-the longest window and
-recomputed, with the levels, when all levels meet (every ``2^K`` cycles); an element is put on
-level ``k`` only if ``2^k dt * margin <= safety * dt_elem``.
+the longest window and recomputed, with the levels, when all levels meet (every ``2^K``
+cycles); an element is put on level ``k`` only if ``2^k dt * margin <= safety * dt_elem``.
+The engine (``fe_core.solver.explicit``) drives it; docs/design.md, "Time integration".
 """
 
 from __future__ import annotations
@@ -117,17 +117,53 @@ def face_levels(pair_chunk, chunk_level, ptr, adj, face_level, elem_level):
         elem_level[e] = lo
 
 
+def level_nodes(
+    conn: np.ndarray, n_nodes: int, chunk_level: np.ndarray, max_level: int, chunk: int
+) -> list[np.ndarray]:
+    """Nodes of the elements on each level ``1 .. max_level`` (entry 0 is empty: level 0 uses
+    every node); a node shared by two levels is in both lists."""
+    mark = np.zeros((max_level + 1, n_nodes), dtype=np.bool_)
+    _mark_level_nodes(conn, chunk_level, chunk, mark)
+    return [np.zeros(0, dtype=np.int64)] + [
+        np.flatnonzero(mark[k]).astype(np.int64) for k in range(1, max_level + 1)
+    ]
+
+
+@njit(cache=True)
+def _mark_level_nodes(conn, chunk_level, chunk, mark):
+    ne = conn.shape[0]
+    for c in range(chunk_level.shape[0]):
+        k = chunk_level[c]
+        if k > 0:
+            for e in range(c * chunk, min(ne, (c + 1) * chunk)):
+                for a in range(8):
+                    mark[k, conn[e, a]] = True
+
+
 @njit(cache=True, parallel=True)
-def window_velocity(x, x_start, inv_window, out):
-    """Mean nodal velocity over a window: ``(x - x_start) / W`` (m/s), into ``out``."""
-    for i in prange(x.shape[0]):
+def window_velocity(x, x_start, inv_window, nodes, out):
+    """Mean velocity over a window ``(x - x_start) / W`` (m/s) of ``nodes``, into ``out``."""
+    for p in prange(nodes.shape[0]):
+        i = nodes[p]
         for k in range(3):
             out[i, k] = (x[i, k] - x_start[i, k]) * inv_window
 
 
 @njit(cache=True, parallel=True)
-def add_scaled(f, g, scale):
-    """``f += scale * g`` (the weighted impulse force of a level)."""
-    for i in prange(f.shape[0]):
+def add_scaled(f, g, scale, nodes):
+    """``f += scale * g`` at ``nodes`` (the weighted impulse force of a level), then ``g = 0``
+    there (a level's force array stays zero outside the pass that fills it)."""
+    for p in prange(nodes.shape[0]):
+        i = nodes[p]
         for k in range(3):
             f[i, k] += scale * g[i, k]
+            g[i, k] = 0.0
+
+
+@njit(cache=True, parallel=True)
+def copy_rows(dst, src, nodes):
+    """``dst[nodes] = src[nodes]`` without a temporary."""
+    for p in prange(nodes.shape[0]):
+        i = nodes[p]
+        for k in range(3):
+            dst[i, k] = src[i, k]

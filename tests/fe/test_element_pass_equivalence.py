@@ -217,7 +217,8 @@ def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS, 
             f[:] = 0.0
             np.add.at(f, conn.ravel(), f_elem.reshape(-1, 3))
         else:
-            kernel(*args, *blocks, np.zeros(-(-ne // CHUNK), dtype=np.int64), 0, f, dt_elem)
+            kernel(*args, *blocks, np.zeros(-(-ne // CHUNK), dtype=np.int64), 0, True, f,
+                   dt_elem)
     out = {name: getattr(st, name) for name in FIELDS}
     out["f"] = f
     out["dt_elem"] = dt_elem

@@ -11,7 +11,14 @@ from fe_core.errors import InputError
 from fe_core.solver.explicit import run
 from fe_core.solver.model import SolverOptions
 from fe_core.solver.setup import assemble
-from fe_core.solver.subcycling import add_scaled, chunk_levels, level_phases, window_velocity
+from fe_core.solver.subcycling import (
+    add_scaled,
+    chunk_levels,
+    copy_rows,
+    level_nodes,
+    level_phases,
+    window_velocity,
+)
 from fe_core.solver.topology import element_block_phases
 from tests.fe.helpers import grid
 from tests.fe.impact_models import sphere_impact
@@ -56,15 +63,36 @@ def test_level_phases_cover_every_chunk_once_with_node_disjoint_blocks():
     assert total == ne
 
 
-def test_window_kernels():
+def test_window_kernels_touch_only_the_level_nodes():
     rng = np.random.default_rng(1)
     x0, x1 = rng.normal(size=(2, 7, 3))
-    v = np.zeros((7, 3))
-    window_velocity(x1, x0, 4.0, v)
-    assert v == pytest.approx(4.0 * (x1 - x0), rel=1e-15)
+    nodes = np.array([1, 4, 5], dtype=np.int64)
+    v = np.full((7, 3), 9.0)
+    window_velocity(x1, x0, 4.0, nodes, v)
+    assert v[nodes] == pytest.approx(4.0 * (x1 - x0)[nodes], rel=1e-15)
+    assert (np.delete(v, nodes, axis=0) == 9.0).all()
     f = np.ones((7, 3))
-    add_scaled(f, x1, 4.0)
-    assert f == pytest.approx(1.0 + 4.0 * x1, rel=1e-15)
+    g = x1.copy()
+    add_scaled(f, g, 4.0, nodes)
+    assert f[nodes] == pytest.approx(1.0 + 4.0 * x1[nodes], rel=1e-15)
+    assert (np.delete(f, nodes, axis=0) == 1.0).all()
+    assert (g[nodes] == 0.0).all() and (
+        np.delete(g, nodes, axis=0) == np.delete(x1, nodes, 0)
+    ).all()
+    dst = np.zeros((7, 3))
+    copy_rows(dst, x1, nodes)
+    assert (dst[nodes] == x1[nodes]).all() and not np.delete(dst, nodes, axis=0).any()
+
+
+def test_level_nodes_are_the_nodes_of_each_levels_elements():
+    nodes, conn = grid(6, 4, 5)
+    nch = -(-conn.shape[0] // CHUNK)
+    levels = np.arange(nch, dtype=np.int64) % 3
+    out = level_nodes(conn, nodes.shape[0], levels, 2, CHUNK)
+    assert out[0].size == 0
+    elem_level = levels[np.arange(conn.shape[0]) // CHUNK]
+    for k in (1, 2):
+        assert set(out[k].tolist()) == set(conn[elem_level == k].ravel().tolist())
 
 
 @pytest.mark.parametrize(
