@@ -144,10 +144,12 @@ def make_conduction_workspace(
 
 
 @njit(cache=True, parallel=True)
-def _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, due):
+def _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, elem_level, due):
     """Centroids (ne, 3) and ``geo = A_ij / d_ij`` (nf,) on the current coordinates, eq. (3)-(4),
-    of the faces due (``face_level <= due``)."""
+    of the faces due (``face_level <= due``) and their elements (``elem_level <= due``)."""
     for e in prange(conn.shape[0]):
+        if elem_level[e] > due:
+            continue
         for c in range(3):
             s = 0.0
             for a in range(8):
@@ -243,7 +245,7 @@ def _conduct(x, conn, temp, e_int, elem_mass, elem_mat, params, tab_t, tab_v, ta
              face_level, elem_level, due, weight, kel, cap, cond, flux, ratio, t_prop,
              out):  # fmt: skip
     """Whole step; ``out = (n_sub, dt_limit, heat_moved)``; n_sub < 0: limit broken, no update."""
-    _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, due)
+    _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, elem_level, due)
     args = (params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr, adj, nbr, geo, face_level,
             elem_level, due, weight, kel, cap, cond)
     _rates(temp, elem_mass, elem_mat, *args, flux, ratio, t_prop)

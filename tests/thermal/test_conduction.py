@@ -366,7 +366,8 @@ def test_face_geometry_is_area_over_floored_normal_distance(shift):
     b.x[top, 0] += shift * h  # slide the upper element along x: d tilts, the face stays put
     w = b.work()
     level = np.zeros(w.pairs.shape[0], dtype=np.int64)
-    _geometry(b.x, b.conn, w.pairs, w.faces, 0.1, w.centroid, w.geo, level, 0)
+    elem_level = np.zeros(b.conn.shape[0], dtype=np.int64)
+    _geometry(b.x, b.conn, w.pairs, w.faces, 0.1, w.centroid, w.geo, level, elem_level, 0)
     cent = b.x[b.conn].mean(axis=1)
     d = cent[w.pairs[0, 1]] - cent[w.pairs[0, 0]]
     dn = abs(d[2])  # the shared face is z = h, area h^2
