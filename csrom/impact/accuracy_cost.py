@@ -75,8 +75,7 @@ def accuracy_cost(
             def prog(name, t, te, c, res=res):
                 progress(f"res {res} DR", t, te, c)
 
-        sc = {"subcycle_levels": subcycle_levels} if subcycle_levels else {}
-        dr_run = simulate(scene, bonding=False, progress=prog, **sc)
+        dr_run = simulate(scene, bonding=False, progress=prog, subcycle_levels=subcycle_levels)
         run = dr_run["runs"][0]
         row = {
             "resolution": res,
@@ -87,7 +86,7 @@ def accuracy_cost(
             "dr": dr_run["dr"],
             "flattening": dr_run["flattening"],
             "wall_s_dr_run": run["wall_s"],
-            "element_update_fraction": run.get("element_update_fraction", 1.0),
+            "element_update_fraction": run["element_update_fraction"],
         }
         if vcr and res in vcr_at:
             vprog = None
@@ -96,7 +95,9 @@ def accuracy_cost(
                 def vprog(v, name, t, te, c, res=res):
                     progress(f"res {res} {v:g} {name}", t, te, c)
 
-            out = critical_velocity(scene, mode=mode, progress=vprog, hint=hint, **sc)
+            out = critical_velocity(
+                scene, mode=mode, progress=vprog, hint=hint, subcycle_levels=subcycle_levels
+            )
             hint = out["vcr_m_s"] or hint
             row["vcr_m_s"] = out["vcr_m_s"]
             row["vcr_velocities_run"] = out["n_velocities"]

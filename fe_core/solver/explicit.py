@@ -20,10 +20,8 @@ import time as _time
 from collections.abc import Callable
 
 import numpy as np
-import pandas as pd
 
 from fe_core.contact.tie import reduced_mass, tie_gather, tie_masses, tie_scatter
-from fe_core.element.hex8_chunk import CHUNK
 from fe_core.element.hex8_update import (
     N_OPT,
     OPT_HG_PLASTIC,
@@ -46,18 +44,10 @@ from fe_core.solver.nodal import (
     heat_to_temperature,
     kinetic_energy,
 )
-from fe_core.solver.results import HISTORY_COLUMNS, RunResult
+from fe_core.solver.results import RunResult, element_fields, history_frame
 from fe_core.solver.setup import assemble
 from fe_core.solver.state import Assembly, ElementState
-from fe_core.solver.subcycling import (
-    add_scaled,
-    chunk_levels,
-    copy_rows,
-    face_levels,
-    level_nodes,
-    level_phases,
-    window_velocity,
-)
+from fe_core.solver.subcycling import LevelSchedule
 from fe_core.solver.threads import one_blas_thread
 
 ProgressFn = Callable[[float, float, int], None]
@@ -121,27 +111,8 @@ class _Engine:
             tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
         self.st = ElementState.initial(asm.vol0, asm.temp0)
         self.dt_elem = np.zeros(ne)
-        # element subcycling (fe_core.solver.subcycling): level of each chunk, the element pass's
-        # phases per level, each level's window start (positions, time) and force scratch
-        self.levels = o.subcycle_levels
-        self.window = 1 << self.levels
-        self.chunk_level = np.zeros(-(-ne // CHUNK), dtype=np.int64)
-        self.phases = [(asm.phase_ptr, asm.phase_blocks, ne)]
-        if self.levels:
-            self.x_start = [self.x.copy() for _ in range(self.levels + 1)]
-            self.t_start = np.zeros(self.levels + 1)
-            self.v_window = np.zeros((n, 3))
-            self.f_level = np.zeros((n, 3))  # zero outside the level pass that fills it
-            self.nodes = []  # nodes of each level's elements
-        # heat conduction on the same levels: face levels, the highest level due this cycle and
-        # each level's window over the step
-        self.face_level = None
-        self.due_level = 0
-        self.level_weight = np.ones(self.levels + 1)
-        if self.levels and asm.thermal is not None:
-            self.pair_chunk = asm.thermal.workspace.pairs // CHUNK
-            self.face_level = np.zeros(self.pair_chunk.shape[0], dtype=np.int64)
-            self.elem_level = np.zeros(ne, dtype=np.int64)
+        # element subcycling (fe_core.solver.subcycling); one level when off
+        self.sched = LevelSchedule(o.subcycle_levels, asm, self.x)
         self.elem_updates = 0  # element updates done (fewer than cycles x elements when subcycled)
         self.step_cuts = 0  # windows whose step was shortened inside (subcycling)
         self.heat = np.zeros(ne)
@@ -169,7 +140,7 @@ class _Engine:
         """Element pass of the chunks on ``level`` over ``dt``, forces into ``f`` (default
         ``self.f``)."""
         asm, st, mat = self.asm, self.st, self.asm.materials
-        phase_ptr, phase_blocks, n_elems = self.phases[level]
+        phase_ptr, phase_blocks, n_elems = self.sched.phases[level]
         self.elem_updates += n_elems
         if f is None:
             f = self.f
@@ -209,52 +180,16 @@ class _Engine:
             asm.blk_elem,
             phase_ptr,
             phase_blocks,
-            self.chunk_level,
+            self.sched.chunk_level,
             level,
             f is self.f,
             f,
             self.dt_elem,
         )
 
-    def _slow_forces(self, dt: float, t_new: float) -> None:
-        """The levels whose window ends with this step (cycle + 1 a multiple of 2^k): update
-        their elements over the window and add their forces into ``f`` with the weight
-        ``window / dt`` (their impulse, split over the two half kicks at the window's end)."""
-        c1 = self.cycle + 1
-        self.due_level = 0
-        for k in range(1, self.levels + 1):
-            if c1 % (1 << k):
-                break
-            win = t_new - self.t_start[k]
-            self.due_level = k
-            self.level_weight[k] = win / dt
-            nodes = self.nodes[k]
-            if self.phases[k][2]:
-                window_velocity(self.x, self.x_start[k], 1.0 / win, nodes, self.v_window)
-                self._element_forces(win, self.v_window, k, self.f_level)
-                add_scaled(self.f, self.f_level, win / dt, nodes)
-            copy_rows(self.x_start[k], self.x, nodes)
-            self.t_start[k] = t_new
-
     def _assign_levels(self, dt: float) -> None:
-        """Put the chunks on levels for the next window of step ``dt`` (all levels just met, so
-        every element is up to date whatever level it gets)."""
-        asm, o = self.asm, self.model.options
-        limit = dt * o.subcycle_margin / o.dt_safety
-        chunk_levels(self.dt_elem, limit, self.levels, CHUNK, self.chunk_level)
-        self.phases = [
-            level_phases(self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK)
-            for k in range(self.levels + 1)
-        ]
-        # every window starts here: the window start of a node new to a level is where it is now
-        self.nodes = level_nodes(asm.conn, asm.n_nodes, self.chunk_level, self.levels, CHUNK)
-        for k in range(1, self.levels + 1):
-            copy_rows(self.x_start[k], self.x, self.nodes[k])
-        if self.face_level is not None:
-            ws = asm.thermal.workspace
-            face_levels(
-                self.pair_chunk, self.chunk_level, ws.ptr, ws.adj, self.face_level, self.elem_level
-            )
+        o = self.model.options
+        self.sched.assign(self.dt_elem, dt * o.subcycle_margin / o.dt_safety, self.x)
 
     def _cohesive_forces(self, dt: float) -> None:
         """Cohesive passes, after the element forces and before the contact passes (whose
@@ -307,20 +242,12 @@ class _Engine:
         state = (self.x, asm.conn, st.temp, st.e_int, asm.elem_mass, asm.elem_mat, asm.materials)
         try:
             if due and self.th_pending > 0.0:
-                levels = {}
-                if self.face_level is not None:
-                    levels = {
-                        "face_level": self.face_level,
-                        "elem_level": self.elem_level,
-                        "due_level": self.due_level,
-                        "level_weight": self.level_weight,
-                    }
                 stats = conduction_step(
                     *state,
                     self.th_pending,
                     th.workspace,
                     **o.conduction_kwargs(),
-                    **levels,
+                    **self.sched.conduction_kwargs(),
                 )
                 self.th_limit = stats.dt_limit
                 self.th_pending = 0.0
@@ -578,7 +505,7 @@ class _Engine:
         ke0 = self.rows[0][3]
         # With subcycling the step and the levels change only where all levels meet (every
         # `window` cycles), and the history is sampled there: every element is up to date.
-        w = self.window
+        w = self.sched.window
         hist_every = w * -(-o.history_interval // w)
         jac_every = o.jacobian_check_interval
         if w > 1:
@@ -589,7 +516,9 @@ class _Engine:
                 half_kick_drift(self.x, self.v, self.a, self.asm.vmask, dt)
                 self._element_forces(dt, self.v)
                 if w > 1:
-                    self._slow_forces(dt, self.t + dt)
+                    self.sched.slow_forces(
+                        self.cycle, dt, self.t + dt, self.x, self.f, self._element_forces
+                    )
                 dtmin = float(self.dt_elem.min())
                 if not dtmin > 0.0:
                     self.t += dt
@@ -665,37 +594,16 @@ class _Engine:
         return self._result(status, message, failure, _time.perf_counter() - t_wall)
 
     def _result(self, status: str, message: str, failure: dict, wall: float) -> RunResult:
-        asm, st = self.asm, self.st
-        cols = list(HISTORY_COLUMNS)
-        for name in asm.body_names:
-            cols += [f"com_vx_{name}", f"com_vy_{name}", f"com_vz_{name}"]
-        hist = pd.DataFrame(self.rows, columns=cols)
-        keep = 1.0 - st.dmg
-        ptot = np.where(st.p > 0.0, st.p, keep * st.p)
-        stress = st.s * keep[:, None]
-        stress[:, :3] -= ptot[:, None]
-        elements = {
-            "stress": stress,
-            "pressure": st.p.copy(),
-            "peeq": st.eps_p.copy(),
-            "temperature": st.temp.copy(),
-            "sdeg": st.dmg.copy(),
-            "omega": st.omega.copy(),
-            "plastic_strain_rate": st.epsdot_p.copy(),
-            "volume": st.vol.copy(),
-            "specific_internal_energy": st.e_int.copy(),
-            "added_mass_ratio": self.ms_ratio.copy(),
-        }
-        nodes = {"x0": asm.x0, "u": self.x - asm.x0, "v": self.v.copy()}
+        asm = self.asm
         return RunResult(
             status=status,
             message=message,
             cycles=self.cycle,
             time=self.t,
             wall_s=wall,
-            history=hist,
-            nodes=nodes,
-            elements=elements,
+            history=history_frame(self.rows, asm.body_names),
+            nodes={"x0": asm.x0, "u": self.x - asm.x0, "v": self.v.copy()},
+            elements=element_fields(self.st, self.ms_ratio),
             conn=asm.conn,
             body_names=list(asm.body_names),
             node_offsets=asm.node_offsets,

@@ -18,6 +18,35 @@ HISTORY_COLUMNS = (
 )
 
 
+def history_frame(rows: list[tuple], body_names) -> pd.DataFrame:
+    """The time history: ``HISTORY_COLUMNS`` plus the centre-of-mass velocity of each body."""
+    cols = list(HISTORY_COLUMNS)
+    for name in body_names:
+        cols += [f"com_vx_{name}", f"com_vy_{name}", f"com_vz_{name}"]
+    return pd.DataFrame(rows, columns=cols)
+
+
+def element_fields(st, added_mass_ratio: np.ndarray) -> dict:
+    """Final element fields of a run (copies), the Cauchy stress with the damage applied (tension
+    and deviator carry ``1 - SDEG``, compression is kept)."""
+    keep = 1.0 - st.dmg
+    ptot = np.where(st.p > 0.0, st.p, keep * st.p)
+    stress = st.s * keep[:, None]
+    stress[:, :3] -= ptot[:, None]
+    return {
+        "stress": stress,
+        "pressure": st.p.copy(),
+        "peeq": st.eps_p.copy(),
+        "temperature": st.temp.copy(),
+        "sdeg": st.dmg.copy(),
+        "omega": st.omega.copy(),
+        "plastic_strain_rate": st.epsdot_p.copy(),
+        "volume": st.vol.copy(),
+        "specific_internal_energy": st.e_int.copy(),
+        "added_mass_ratio": added_mass_ratio.copy(),
+    }
+
+
 @dataclass
 class RunResult:
     """Outcome of ``fe_core.solver.explicit.run``.

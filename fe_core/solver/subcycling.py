@@ -31,6 +31,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from fe_core.element.hex8_chunk import CHUNK
+
 
 @njit(cache=True)
 def chunk_levels(dt_elem, limit, max_level, chunk, out):
@@ -167,3 +169,95 @@ def copy_rows(dst, src, nodes):
         i = nodes[p]
         for k in range(3):
             dst[i, k] = src[i, k]
+
+
+class LevelSchedule:
+    """The engine's subcycling state: levels of the chunks, the element pass's phases per level,
+    each level's window (start positions and time) and scratch, and the conduction face levels.
+
+    Parameters
+    ----------
+    levels : int
+        ``K`` (``SolverOptions.subcycle_levels``); 0 keeps one level: every chunk every cycle.
+    asm : Assembly
+        The run's assembly (mesh, element blocks and phases, thermal workspace if any).
+    x : (n, 3) float64
+        Initial coordinates (every window starts there).
+    """
+
+    def __init__(self, levels: int, asm, x: np.ndarray):
+        ne, n = asm.n_elements, asm.n_nodes
+        self.levels = levels
+        self.window = 1 << levels
+        self.asm = asm
+        self.chunk_level = np.zeros(-(-ne // CHUNK), dtype=np.int64)
+        # per level: (phase_ptr, phase_blocks, elements on the level)
+        self.phases = [(asm.phase_ptr, asm.phase_blocks, ne)]
+        # levels 1..K (index k - 1): window start positions and times, nodes of their elements
+        self.x_start = [x.copy() for _ in range(levels)]
+        self.t_start = np.zeros(levels)
+        self.nodes: list[np.ndarray] = []
+        if levels:
+            self.v_window = np.zeros((n, 3))
+            self.f_level = np.zeros((n, 3))  # zero outside the level pass that fills it
+        # heat conduction on the same levels: the highest level due this cycle, each level's
+        # window over the step, the face levels and each element's lowest face level
+        self.due_level = 0
+        self.level_weight = np.ones(levels + 1)
+        self.face_level = None
+        if levels and asm.thermal is not None:
+            self.pair_chunk = asm.thermal.workspace.pairs // CHUNK
+            self.face_level = np.zeros(self.pair_chunk.shape[0], dtype=np.int64)
+            self.elem_level = np.zeros(ne, dtype=np.int64)
+
+    def assign(self, dt_elem: np.ndarray, limit: float, x: np.ndarray) -> None:
+        """Put the chunks on levels for the next window (all levels just met, so every element is
+        up to date whatever level it gets); ``limit`` is the step times the margin over the
+        safety factor."""
+        asm = self.asm
+        chunk_levels(dt_elem, limit, self.levels, CHUNK, self.chunk_level)
+        self.phases = [
+            level_phases(self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK)
+            for k in range(self.levels + 1)
+        ]
+        # every window starts here: the window start of a node new to a level is where it is now
+        self.nodes = level_nodes(asm.conn, asm.n_nodes, self.chunk_level, self.levels, CHUNK)
+        for k in range(1, self.levels + 1):
+            copy_rows(self.x_start[k - 1], x, self.nodes[k])
+        if self.face_level is not None:
+            ws = asm.thermal.workspace
+            face_levels(
+                self.pair_chunk, self.chunk_level, ws.ptr, ws.adj, self.face_level, self.elem_level
+            )
+
+    def slow_forces(self, cycle: int, dt: float, t_new: float, x, f, element_forces) -> None:
+        """The levels whose window ends with step ``cycle + 1`` (a multiple of ``2^k``): update
+        their elements over the window with ``element_forces(window, v, level, f_level)`` and
+        add their forces into ``f`` with the weight ``window / dt`` (their impulse, split over
+        the two half kicks at the window's end)."""
+        c1 = cycle + 1
+        self.due_level = 0
+        for k in range(1, self.levels + 1):
+            if c1 % (1 << k):
+                break
+            win = t_new - self.t_start[k - 1]
+            self.due_level = k
+            self.level_weight[k] = win / dt
+            nodes = self.nodes[k]
+            if self.phases[k][2]:
+                window_velocity(x, self.x_start[k - 1], 1.0 / win, nodes, self.v_window)
+                element_forces(win, self.v_window, k, self.f_level)
+                add_scaled(f, self.f_level, win / dt, nodes)
+            copy_rows(self.x_start[k - 1], x, nodes)
+            self.t_start[k - 1] = t_new
+
+    def conduction_kwargs(self) -> dict:
+        """Face-level arguments of ``fe_core.thermal.conduction_step`` (empty: single rate)."""
+        if self.face_level is None:
+            return {}
+        return {
+            "face_level": self.face_level,
+            "elem_level": self.elem_level,
+            "due_level": self.due_level,
+            "level_weight": self.level_weight,
+        }

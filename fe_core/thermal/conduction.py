@@ -34,6 +34,7 @@ from fe_core.thermal.conductivity import ConductivityTable, check_conductivity, 
 from fe_core.thermal.topology import check_conn, element_face_csr, face_neighbours
 
 _WHERE = "fe_core.thermal.conduction_step"
+_ONE_LEVEL = np.ones(1)  # the level weights of a single-rate step
 
 
 @dataclass
@@ -61,6 +62,8 @@ class ConductionWorkspace:
         Temperature at which ``kel`` and ``cap`` were last evaluated (NaN: never): most elements
         of an impact (the far substrate) keep their temperature, and the two table lookups are
         the costliest part of the rates.
+    face_level0, elem_level0 : (nf,), (ne,) int64
+        All zeros: the face levels of a single-rate step (made once, not per call).
     """
 
     n_elems: int
@@ -79,6 +82,8 @@ class ConductionWorkspace:
     flux: np.ndarray
     ratio: np.ndarray
     t_prop: np.ndarray
+    face_level0: np.ndarray
+    elem_level0: np.ndarray
 
 
 class ConductionStats(NamedTuple):
@@ -140,6 +145,8 @@ def make_conduction_workspace(
         flux=np.zeros(ne),
         ratio=np.zeros(ne),
         t_prop=np.full(ne, np.nan),
+        face_level0=np.zeros(nf, dtype=np.int64),
+        elem_level0=np.zeros(ne, dtype=np.int64),
     )
 
 
@@ -383,8 +390,8 @@ def conduction_step(
     check_conductivity(_WHERE, work.conductivity, nmat)
     nf = work.pairs.shape[0]
     if face_level is None:
-        face_level, due_level, level_weight = np.zeros(nf, dtype=np.int64), 0, np.ones(1)
-        elem_level = np.zeros(ne, dtype=np.int64)
+        face_level, elem_level = work.face_level0, work.elem_level0
+        due_level, level_weight = 0, _ONE_LEVEL
     else:
         check_array(_WHERE, "face_level", face_level, (nf,), np.int64)
         check_array(_WHERE, "elem_level", elem_level, (ne,), np.int64)

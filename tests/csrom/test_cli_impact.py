@@ -139,10 +139,17 @@ def test_accuracy_cost_vcr_only_at_requested_levels(monkeypatch):
     import csrom.api
     import csrom.impact.accuracy_cost as ac
 
-    def fake_simulate(scene, bonding, progress=None):
+    def fake_simulate(scene, bonding, progress=None, subcycle_levels=0):
         r = scene.resolution
         return {
-            "runs": [{"elements": 100 * r, "cycles": 10 * r, "wall_s": 0.1 * r}],
+            "runs": [
+                {
+                    "elements": 100 * r,
+                    "cycles": 10 * r,
+                    "wall_s": 0.1 * r,
+                    "element_update_fraction": 1,
+                }
+            ],
             "model": {"particle_elements": r, "element_size": 1e-6 / r},
             "dr": 2.0 - 1.0 / r,
             "flattening": 0.5,
@@ -150,7 +157,7 @@ def test_accuracy_cost_vcr_only_at_requested_levels(monkeypatch):
 
     hints = []
 
-    def fake_vcr(scene, mode, progress=None, hint=None):
+    def fake_vcr(scene, mode, progress=None, hint=None, subcycle_levels=0):
         hints.append(hint)
         return {"vcr_m_s": 500.0 + 100.0 / scene.resolution, "n_velocities": 4, "wall_s": 1.0}
 
