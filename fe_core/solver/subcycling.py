@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit, prange
 
 from fe_core.element.hex8_chunk import CHUNK
+from fe_core.thermal.conduction import level_order
 
 
 @njit(cache=True)
@@ -209,6 +210,8 @@ class LevelSchedule:
             self.pair_chunk = asm.thermal.workspace.pairs // CHUNK
             self.face_level = np.zeros(self.pair_chunk.shape[0], dtype=np.int64)
             self.elem_level = np.zeros(ne, dtype=np.int64)
+            # faces and elements sorted by level: a step visits only those it conducts
+            self.face_order = level_order(self.face_level, self.elem_level, levels + 1)
 
     def assign(self, dt_elem: np.ndarray, limit: float, x: np.ndarray) -> None:
         """Put the chunks on levels for the next window (all levels just met, so every element is
@@ -228,6 +231,9 @@ class LevelSchedule:
             ws = asm.thermal.workspace
             face_levels(
                 self.pair_chunk, self.chunk_level, ws.ptr, ws.adj, self.face_level, self.elem_level
+            )
+            self.face_order = level_order(
+                self.face_level, self.elem_level, self.levels + 1, self.face_order
             )
 
     def slow_forces(self, cycle: int, dt: float, t_new: float, x, f, element_forces) -> None:
@@ -260,4 +266,5 @@ class LevelSchedule:
             "elem_level": self.elem_level,
             "due_level": self.due_level,
             "level_weight": self.level_weight,
+            "order": self.face_order,
         }

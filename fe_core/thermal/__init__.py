@@ -26,7 +26,9 @@ from fe_core.errors import InputError
 from fe_core.thermal.conduction import (
     ConductionStats,
     ConductionWorkspace,
+    LevelOrder,
     conduction_step,
+    level_order,
     make_conduction_workspace,
 )
 from fe_core.thermal.conductivity import (
@@ -145,12 +147,14 @@ __all__ = [
     "ConductivityTable",
     "ContactHeatStats",
     "ContactHeatWorkspace",
+    "LevelOrder",
     "ThermalOptions",
     "conduction_step",
     "constant_conductivity",
     "contact_heat_step",
     "element_face_csr",
     "face_neighbours",
+    "level_order",
     "make_conduction_workspace",
     "make_contact_heat_workspace",
     "pack_conductivity",

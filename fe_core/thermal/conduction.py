@@ -37,6 +37,23 @@ _WHERE = "fe_core.thermal.conduction_step"
 _ONE_LEVEL = np.ones(1)  # the level weights of a single-rate step
 
 
+class LevelOrder(NamedTuple):
+    """Faces and elements sorted by level (:func:`level_order`), so that a step conducting the
+    levels ``<= d`` visits only those: ``face_order[:face_ptr[d + 1]]`` are the faces of level
+    ``<= d`` and ``elem_order[:elem_ptr[d + 1]]`` the elements with such a face (each level in
+    increasing index order). A subcycled impact conducts level 0 alone every other step, and
+    most of its faces are on the higher levels.
+
+    face_order : (nf,) int64, face_ptr : (n_levels + 1,) int64
+    elem_order : (ne,) int64, elem_ptr : (n_levels + 1,) int64
+    """
+
+    face_order: np.ndarray
+    face_ptr: np.ndarray
+    elem_order: np.ndarray
+    elem_ptr: np.ndarray
+
+
 @dataclass
 class ConductionWorkspace:
     """Topology and preallocated work arrays of :func:`conduction_step` (one per mesh).
@@ -64,6 +81,8 @@ class ConductionWorkspace:
         the costliest part of the rates.
     face_level0, elem_level0 : (nf,), (ne,) int64
         All zeros: the face levels of a single-rate step (made once, not per call).
+    order0 : LevelOrder
+        Their order (every face and element on level 0).
     """
 
     n_elems: int
@@ -84,6 +103,7 @@ class ConductionWorkspace:
     t_prop: np.ndarray
     face_level0: np.ndarray
     elem_level0: np.ndarray
+    order0: LevelOrder
 
 
 class ConductionStats(NamedTuple):
@@ -147,24 +167,99 @@ def make_conduction_workspace(
         t_prop=np.full(ne, np.nan),
         face_level0=np.zeros(nf, dtype=np.int64),
         elem_level0=np.zeros(ne, dtype=np.int64),
+        order0=LevelOrder(
+            np.arange(nf, dtype=np.int64),
+            np.array([0, nf], dtype=np.int64),
+            np.arange(ne, dtype=np.int64),
+            np.array([0, ne], dtype=np.int64),
+        ),
     )
 
 
+@njit(cache=True)
+def _counting_order(level, n_levels, order, ptr):
+    """Stable counting sort of the indices with ``level < n_levels`` by level: ``ptr[k + 1]`` is
+    the number of them with level ``<= k``."""
+    ptr[:] = 0
+    for i in range(level.shape[0]):
+        if level[i] < n_levels:
+            ptr[level[i] + 1] += 1
+    for k in range(n_levels):
+        ptr[k + 1] += ptr[k]
+    pos = ptr[:-1].copy()
+    for i in range(level.shape[0]):
+        lv = level[i]
+        if lv < n_levels:
+            order[pos[lv]] = i
+            pos[lv] += 1
+
+
+def level_order(
+    face_level: np.ndarray, elem_level: np.ndarray, n_levels: int, out: LevelOrder | None = None
+) -> LevelOrder:
+    """Sort the faces and elements by level for :func:`conduction_step` (once per level
+    assignment, not per step).
+
+    Parameters
+    ----------
+    face_level : (nf,) int64
+        Level of each face of the workspace, ``>= 0``.
+    elem_level : (ne,) int64
+        Lowest level among each element's faces, ``>= 0`` (larger than every level for an
+        element without faces: it is in no list).
+    n_levels : int
+        Number of levels (``len(level_weight)``), >= 1; faces of a higher level are in no list.
+    out : LevelOrder, optional
+        Arrays to fill (same sizes), e.g. the previous assignment's.
+    """
+    where = "fe_core.thermal.level_order"
+    if not isinstance(n_levels, (int, np.integer)) or n_levels < 1:
+        raise InputError(where, "n_levels", n_levels, "an int >= 1")
+    for name, a in (("face_level", face_level), ("elem_level", elem_level)):
+        if not isinstance(a, np.ndarray) or a.ndim != 1 or a.dtype != np.int64:
+            raise InputError(where, name, getattr(a, "shape", a), "a 1-D int64 array")
+        if a.size and a.min() < 0:
+            raise InputError(where, name, int(a.min()), "levels >= 0")
+    nf, ne = face_level.size, elem_level.size
+    if out is None:
+        out = LevelOrder(
+            np.empty(nf, dtype=np.int64),
+            np.empty(n_levels + 1, dtype=np.int64),
+            np.empty(ne, dtype=np.int64),
+            np.empty(n_levels + 1, dtype=np.int64),
+        )
+    else:
+        _check_order(where, out, nf, ne, n_levels)
+    _counting_order(face_level, n_levels, out.face_order, out.face_ptr)
+    _counting_order(elem_level, n_levels, out.elem_order, out.elem_ptr)
+    return out
+
+
+def _check_order(where: str, order, nf: int, ne: int, n_levels: int) -> None:
+    if not isinstance(order, LevelOrder):
+        raise InputError(where, "order", type(order).__name__, "a LevelOrder (level_order)")
+    for name, a, n in (
+        ("order.face_order", order.face_order, nf),
+        ("order.face_ptr", order.face_ptr, n_levels + 1),
+        ("order.elem_order", order.elem_order, ne),
+        ("order.elem_ptr", order.elem_ptr, n_levels + 1),
+    ):
+        check_array(where, name, a, (n,), np.int64)
+
+
 @njit(cache=True, parallel=True)
-def _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, elem_level, due):
+def _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_order, nfd, elem_order, ned):
     """Centroids (ne, 3) and ``geo = A_ij / d_ij`` (nf,) on the current coordinates, eq. (3)-(4),
-    of the faces due (``face_level <= due``) and their elements (``elem_level <= due``)."""
-    for e in prange(conn.shape[0]):
-        if elem_level[e] > due:
-            continue
+    of the faces due (``face_order[:nfd]``) and their elements (``elem_order[:ned]``)."""
+    for i in prange(ned):
+        e = elem_order[i]
         for c in range(3):
             s = 0.0
             for a in range(8):
                 s += x[conn[e, a], c]
             centroid[e, c] = 0.125 * s
-    for f in prange(pairs.shape[0]):
-        if face_level[f] > due:
-            continue
+    for q in prange(nfd):
+        f = face_order[q]
         n0, n1, n2, n3 = faces[f, 0], faces[f, 1], faces[f, 2], faces[f, 3]
         ax = x[n2, 0] - x[n0, 0]
         ay = x[n2, 1] - x[n0, 1]
@@ -194,38 +289,39 @@ def _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, elem_le
 
 @njit(cache=True, parallel=True)
 def _rates(temp, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr,
-           adj, nbr, geo, face_level, elem_level, due, weight, kel, cap, cond, flux, ratio,
-           t_prop):  # fmt: skip
-    """Element k and m c_p (re-evaluated only where the temperature changed since ``t_prop``),
-    face conductances G (2) times the weight of their level (0 for the faces not due), element
-    net flux and m c / sum G. An element none of whose faces is due (``elem_level > due``) gets
-    no flux and an infinite ratio without looking at its faces."""
-    ne = temp.shape[0]
-    for e in prange(ne):
+           adj, nbr, geo, face_level, due, weight, face_order, nfd, elem_order, ned, kel, cap,
+           cond, flux, ratio, t_prop):  # fmt: skip
+    """Element k and m c_p of the elements due (re-evaluated only where the temperature changed
+    since ``t_prop``), conductances G (2) of the faces due times the weight of their level, net
+    flux (over their due faces) and m c / sum G of the elements due. The other elements and
+    faces are not visited (their flux and ratio are stale: :func:`_apply` and the limit read the
+    due elements only)."""
+    for i in prange(ned):
+        e = elem_order[i]
         te = temp[e]
-        if elem_level[e] <= due and te != t_prop[e]:  # NaN t_prop: first call
+        if te != t_prop[e]:  # NaN t_prop: first call
             m = elem_mat[e]
             kel[e] = conductivity(k_t, k_v, k_n, m, te)
             cap[e] = elem_mass[e] * specific_heat(params, tab_t, tab_v, tab_n, m, te)
             t_prop[e] = te
-    for f in prange(pairs.shape[0]):
+    for i in prange(nfd):
+        f = face_order[i]
         lv = face_level[f]
-        if lv > due:
+        if lv > due:  # an order inconsistent with the levels: the face does not conduct
             cond[f] = 0.0
             continue
         ki = kel[pairs[f, 0]]
         kj = kel[pairs[f, 1]]
         s = ki + kj
         cond[f] = (2.0 * ki * kj / s) * geo[f] * weight[lv] if s > 0.0 else 0.0
-    for e in prange(ne):
-        if elem_level[e] > due:
-            flux[e] = 0.0
-            ratio[e] = np.inf
-            continue
+    for i in prange(ned):
+        e = elem_order[i]
         te = temp[e]
         q = 0.0
         g = 0.0
         for p in range(ptr[e], ptr[e + 1]):
+            if face_level[adj[p]] > due:
+                continue
             c = cond[adj[p]]
             q += c * (temp[nbr[p]] - te)
             g += c
@@ -234,10 +330,12 @@ def _rates(temp, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v, k_n
 
 
 @njit(cache=True, parallel=True)
-def _apply(temp, e_int, elem_mass, cap, flux, h):
-    """``Q = h flux``; ``T += Q / (m c_p)``, ``e += Q / m``; returns sum |Q| (J)."""
+def _apply(temp, e_int, elem_mass, cap, flux, h, elem_order, ned):
+    """``Q = h flux``; ``T += Q / (m c_p)``, ``e += Q / m`` of the elements due; returns
+    sum |Q| (J)."""
     moved = 0.0
-    for e in prange(temp.shape[0]):
+    for i in prange(ned):
+        e = elem_order[i]
         q = h * flux[e]
         if q != 0.0:  # also skips isolated elements of zero capacity
             temp[e] += q / cap[e]
@@ -249,20 +347,26 @@ def _apply(temp, e_int, elem_mass, cap, flux, h):
 @njit(cache=True)
 def _conduct(x, conn, temp, e_int, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, k_t, k_v,
              k_n, pairs, faces, ptr, adj, nbr, dt, safety, max_sub, d_floor, centroid, geo,
-             face_level, elem_level, due, weight, kel, cap, cond, flux, ratio, t_prop,
-             out):  # fmt: skip
-    """Whole step; ``out = (n_sub, dt_limit, heat_moved)``; n_sub < 0: limit broken, no update."""
-    _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_level, elem_level, due)
+             face_level, due, weight, face_order, nfd, elem_order, ned, kel, cap, cond, flux,
+             ratio, t_prop, out):  # fmt: skip
+    """Whole step; ``out = (n_sub, dt_limit, heat_moved, element setting the limit)``;
+    n_sub < 0: limit broken, no update."""
+    _geometry(x, conn, pairs, faces, d_floor, centroid, geo, face_order, nfd, elem_order, ned)
     args = (params, tab_t, tab_v, tab_n, k_t, k_v, k_n, pairs, ptr, adj, nbr, geo, face_level,
-            elem_level, due, weight, kel, cap, cond)
+            due, weight, face_order, nfd, elem_order, ned, kel, cap, cond)
     _rates(temp, elem_mass, elem_mat, *args, flux, ratio, t_prop)
     lim = np.inf
-    for e in range(ratio.shape[0]):
+    out[3] = -1.0
+    for i in range(ned):
+        e = elem_order[i]
         r = ratio[e]
         if not r > 0.0:  # zero / negative / NaN capacity
             lim = r
+            out[3] = e
             break
-        lim = min(lim, r)
+        if r < lim:
+            lim = r
+            out[3] = e
     out[1] = lim
     out[2] = 0.0
     if not lim > 0.0:
@@ -282,7 +386,7 @@ def _conduct(x, conn, temp, e_int, elem_mass, elem_mat, params, tab_t, tab_v, ta
     for k in range(int(n_sub)):
         if k > 0:
             _rates(temp, elem_mass, elem_mat, *args, flux, ratio, t_prop)
-        moved += _apply(temp, e_int, elem_mass, cap, flux, h)
+        moved += _apply(temp, e_int, elem_mass, cap, flux, h, elem_order, ned)
     out[2] = 0.5 * moved
 
 
@@ -313,6 +417,7 @@ def conduction_step(
     elem_level: np.ndarray | None = None,
     due_level: int = 0,
     level_weight: np.ndarray | None = None,
+    order: LevelOrder | None = None,
 ) -> ConductionStats:
     """Conduct heat for ``dt`` inside each body; updates ``temp`` and ``e_int`` in place.
 
@@ -357,6 +462,9 @@ def conduction_step(
         The faces of level ``<= due_level`` conduct in this call.
     level_weight : (n_levels,) float64, optional
         Weight of each level's conductances (None: 1 for level 0).
+    order : LevelOrder, optional
+        :func:`level_order` of ``face_level`` and ``elem_level`` (given with them; made here if
+        not): a caller stepping many times with the same levels makes it once.
 
     Returns
     -------
@@ -390,7 +498,9 @@ def conduction_step(
     check_conductivity(_WHERE, work.conductivity, nmat)
     nf = work.pairs.shape[0]
     if face_level is None:
-        face_level, elem_level = work.face_level0, work.elem_level0
+        if order is not None:
+            raise InputError(_WHERE, "order", "given", "only with face_level")
+        face_level, order = work.face_level0, work.order0
         due_level, level_weight = 0, _ONE_LEVEL
     else:
         check_array(_WHERE, "face_level", face_level, (nf,), np.int64)
@@ -400,22 +510,28 @@ def conduction_step(
                 _WHERE, "due_level", due_level, "an index into level_weight (given with it)"
             )
         level_weight = np.asarray(level_weight, dtype=np.float64)
-        if nf and face_level.max() >= level_weight.size:
-            raise InputError(
-                _WHERE, "face_level", int(face_level.max()), f"< {level_weight.size} levels"
-            )
+        if order is None:
+            if nf and face_level.max() >= level_weight.size:
+                raise InputError(
+                    _WHERE, "face_level", int(face_level.max()), f"< {level_weight.size} levels"
+                )
+            order = level_order(face_level, elem_level, level_weight.size)
+        else:
+            _check_order(_WHERE, order, nf, ne, level_weight.size)
+    nfd = int(order.face_ptr[due_level + 1])
+    ned = int(order.elem_ptr[due_level + 1])
     k = work.conductivity
-    out = np.zeros(3)
+    out = np.zeros(4)
     _conduct(
         np.ascontiguousarray(x), conn, temp, e_int, elem_mass, elem_mat,
         mats.params, mats.tab_t, mats.tab_v, mats.tab_n, k.k_t, k.k_v, k.k_n,
         work.pairs, work.faces, work.ptr, work.adj, work.nbr, float(dt), float(safety),
         float(max_substeps), float(distance_floor), work.centroid, work.geo, face_level,
-        elem_level, int(due_level), level_weight, work.kel, work.cap, work.cond, work.flux, work.ratio,
-        work.t_prop, out,
+        int(due_level), level_weight, order.face_order, nfd, order.elem_order, ned, work.kel,
+        work.cap, work.cond, work.flux, work.ratio, work.t_prop, out,
     )  # fmt: skip
     if out[0] == -1.0 and not out[1] > 0.0:
-        bad = int(np.argmin(np.where(np.isnan(work.ratio), -np.inf, work.ratio)))
+        bad = int(out[3])
         raise SimulationFailed(
             "conduction: non-positive heat capacity m c_p",
             {"element": bad, "mass": float(elem_mass[bad]), "temperature": float(temp[bad])},
@@ -423,6 +539,6 @@ def conduction_step(
     if out[0] < 0.0:
         raise SimulationFailed(
             f"conduction: {int(-out[0])} sub-steps needed (> max_substeps = {max_substeps})",
-            {"dt": float(dt), "dt_limit": float(out[1]), "element": int(np.argmin(work.ratio))},
+            {"dt": float(dt), "dt_limit": float(out[1]), "element": int(out[3])},
         )
     return ConductionStats(int(out[0]), float(out[1]), float(out[2]))

@@ -18,6 +18,7 @@ from fe_core.thermal import (
     constant_conductivity,
     contact_heat_step,
     face_neighbours,
+    level_order,
     make_conduction_workspace,
     make_contact_heat_workspace,
     pack_conductivity,
@@ -365,9 +366,11 @@ def test_face_geometry_is_area_over_floored_normal_distance(shift):
     top = b.x[:, 2] > 1.5 * h
     b.x[top, 0] += shift * h  # slide the upper element along x: d tilts, the face stays put
     w = b.work()
-    level = np.zeros(w.pairs.shape[0], dtype=np.int64)
-    elem_level = np.zeros(b.conn.shape[0], dtype=np.int64)
-    _geometry(b.x, b.conn, w.pairs, w.faces, 0.1, w.centroid, w.geo, level, elem_level, 0)
+    o = w.order0
+    nf, ne = w.pairs.shape[0], b.conn.shape[0]
+    _geometry(
+        b.x, b.conn, w.pairs, w.faces, 0.1, w.centroid, w.geo, o.face_order, nf, o.elem_order, ne
+    )
     cent = b.x[b.conn].mean(axis=1)
     d = cent[w.pairs[0, 1]] - cent[w.pairs[0, 0]]
     dn = abs(d[2])  # the shared face is z = h, area h^2
@@ -425,3 +428,54 @@ def test_face_levels_conduct_their_window_at_its_end():
         lv.step(dt, wl, due_level=0, **{**levels, "face_level": face_level[:-1]})
     with pytest.raises(InputError, match="elem_level"):
         lv.step(dt, wl, due_level=0, **{**levels, "elem_level": None})
+
+
+def test_level_order_sorts_by_level_and_gives_the_same_step():
+    """``level_order``: each level's indices in increasing order, ``ptr[k + 1]`` the count up to
+    level k, levels beyond the last (an element without faces) in no list; a step given the
+    order is bitwise the one that makes it itself; bad orders and levels are named."""
+    rng = np.random.default_rng(3)
+    face_level = rng.integers(0, 3, 50)
+    elem_level = np.append(rng.integers(0, 3, 19), 1 << 62)
+    o = level_order(face_level, elem_level, 3)
+    for level, order, ptr in ((face_level, o.face_order, o.face_ptr),
+                              (elem_level, o.elem_order, o.elem_ptr)):  # fmt: skip
+        assert list(ptr) == [0, *(int(np.sum(level <= k)) for k in range(3))]
+        for k in range(3):
+            got = order[ptr[k] : ptr[k + 1]]
+            assert np.array_equal(got, np.flatnonzero(level == k))
+    assert 19 not in o.elem_order[: o.elem_ptr[3]]
+    # the same order refilled in place
+    again = level_order(face_level[::-1].copy(), elem_level, 3, out=o)
+    assert again is o and np.array_equal(o.face_order[: o.face_ptr[1]],
+                                          np.flatnonzero(face_level[::-1] == 0))  # fmt: skip
+
+    runs = []
+    for given in (False, True):
+        b = _bar(12)
+        b.temp[:] = np.linspace(300.0, 400.0, b.temp.size)
+        b.e_int[:] = CP * b.temp
+        w = b.work()
+        fl = (b.cent[w.pairs, 0].min(axis=1) > 0.0).astype(np.int64)
+        el = np.full(b.temp.size, 1 << 62, dtype=np.int64)
+        np.minimum.at(el, w.pairs[:, 0], fl)
+        np.minimum.at(el, w.pairs[:, 1], fl)
+        kw = {"face_level": fl, "elem_level": el, "level_weight": np.array([1.0, 2.0])}
+        if given:
+            kw["order"] = level_order(fl, el, 2)
+        dt = 0.2 * b.step(1e-30, w).dt_limit
+        for i in range(6):
+            b.step(dt, w, due_level=i % 2, **kw)
+        runs.append(b.temp.copy())
+    assert np.array_equal(runs[0], runs[1])
+
+    with pytest.raises(InputError, match="face_level"):
+        level_order(face_level - 1, elem_level, 3)
+    with pytest.raises(InputError, match="n_levels"):
+        level_order(face_level, elem_level, 0)
+    with pytest.raises(InputError, match="elem_level"):
+        level_order(face_level, elem_level.astype(float), 3)
+    with pytest.raises(InputError, match="order.face_ptr"):
+        b.step(dt, w, due_level=0, **{**kw, "order": level_order(fl, el, 3)})
+    with pytest.raises(InputError, match="order"):
+        b.step(dt, w, order=kw["order"])
