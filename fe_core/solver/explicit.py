@@ -189,7 +189,9 @@ class _Engine:
 
     def _assign_levels(self, dt: float) -> None:
         o = self.model.options
-        self.sched.assign(self.dt_elem, dt * o.subcycle_margin / o.dt_safety, self.x)
+        self.sched.assign(
+            self.dt_elem, dt * o.subcycle_margin / o.dt_safety, self.x, dt * o.subcycle_margin
+        )
 
     def _cohesive_forces(self, dt: float) -> None:
         """Cohesive passes, after the element forces and before the contact passes (whose

@@ -18,9 +18,11 @@ which is the central-difference scheme itself for ``K = 0``. A level-``k`` eleme
 with the window's mean velocity ``(x^n - x^{n - 2^k}) / W_k`` over ``W_k`` (its strain increment
 is the exact one of its nodes' displacement over the window, its mid-window configuration the
 mean of the two ends), so its stress, internal energy, plastic work and heating follow from the
-same point functions as at level 0. Heat conduction follows the same levels: a face between
-two elements conducts at the end of the shorter of their windows, the heat of the whole window
-at once (``fe_core.thermal.conduction_step``, ``face_level``). The step is held constant within
+same point functions as at level 0. Heat conduction has levels of its own on the same windows
+(:func:`heat_levels`): an element's by its heat stability limit, which is far above its
+mechanical step except in crushed elements (``dt_heat ~ h^2`` against ``dt ~ h``); a face
+conducts at the end of the shorter window of its two elements, the heat of the whole window at
+once (``fe_core.thermal.conduction_step``, ``face_level``). The step is held constant within
 the longest window and recomputed, with the levels, when all levels meet (every ``2^K``
 cycles); an element is put on level ``k`` only if ``2^k dt * margin <= safety * dt_elem``.
 The engine (``fe_core.solver.explicit``) drives it; docs/design.md, "Time integration".
@@ -93,26 +95,59 @@ def level_phases(
     return ptr, phase_blocks[keep].astype(np.int64), n_elems
 
 
-@njit(cache=True, parallel=True)
-def face_levels(pair_chunk, chunk_level, ptr, adj, face_level, elem_level):
-    """Levels of the conduction faces and the lowest face level of each element.
+#: a face's heat window is at most this fraction of the heat stability limit (5) of
+#: ``fe_core.thermal.conduction`` of its two elements (at half the limit the explicit update of
+#: an element's own mode keeps half of its difference: no overshoot, little damping error)
+HEAT_WINDOW_FRACTION = 0.5
 
-    A face's level is the lower level of its two elements (it conducts at the end of the
-    shorter window of the two).
+
+@njit(cache=True, parallel=True)
+def heat_levels(pairs, kel, cap, geo, ptr, adj, window, max_level, elem_heat, face_level,
+                elem_level):  # fmt: skip
+    """Levels of the conduction faces by the heat stability limit of their elements.
+
+    An element's limit ``m c / sum_j G_ij`` (``fe_core.thermal.conduction`` eq. 5) from the
+    conductivities, capacities and face geometry of its last conduction; its level is the
+    largest ``k <= max_level`` with ``2^k window <= HEAT_WINDOW_FRACTION * limit`` (0 before
+    any conduction, when the workspace holds zeros). A face's level is the lower one of its two
+    elements. Only a choice of when to conduct: ``conduction_step`` still sub-steps any window
+    above the limit at that time, so stability and the maximum principle hold for any levels.
 
     Parameters
     ----------
-    pair_chunk : (nf, 2) int64
-        Chunks of each face's two elements (element // CHUNK, made once).
-    chunk_level : (n_chunks,) int64
-    ptr, adj : element -> face CSR of the conduction workspace
+    pairs : (nf, 2) int64
+        Face pairs of the conduction workspace.
+    kel, cap : (ne,) float64, geo : (nf,) float64
+        The workspace's k (W/(m K)), m c_p (J/K) and A / d (m) of the last conduction.
+    ptr, adj : element -> face CSR of the workspace
+    window : float
+        The window of level 0 (the step) times the subcycling margin (s).
+    max_level : int
+    elem_heat : (ne,) int64
+        Out: the element levels.
     face_level : (nf,) int64
         Out.
     elem_level : (ne,) int64
         Out: lowest level among the element's faces (``2^62`` for an element without faces).
     """
-    for f in prange(pair_chunk.shape[0]):
-        face_level[f] = min(chunk_level[pair_chunk[f, 0]], chunk_level[pair_chunk[f, 1]])
+    for e in prange(cap.shape[0]):
+        g = 0.0
+        for p in range(ptr[e], ptr[e + 1]):
+            f = adj[p]
+            ki = kel[pairs[f, 0]]
+            kj = kel[pairs[f, 1]]
+            s = ki + kj
+            if s > 0.0:
+                g += 2.0 * ki * kj / s * geo[f]
+        lim = HEAT_WINDOW_FRACTION * cap[e] / g if g > 0.0 else 0.0
+        lv = 0
+        w = 2.0 * window
+        while lv < max_level and w <= lim:
+            lv += 1
+            w *= 2.0
+        elem_heat[e] = lv
+    for f in prange(pairs.shape[0]):
+        face_level[f] = min(elem_heat[pairs[f, 0]], elem_heat[pairs[f, 1]])
     for e in prange(elem_level.shape[0]):
         lo = 1 << 62
         for p in range(ptr[e], ptr[e + 1]):
@@ -207,16 +242,17 @@ class LevelSchedule:
         self.level_weight = np.ones(levels + 1)
         self.face_level = None
         if levels and asm.thermal is not None:
-            self.pair_chunk = asm.thermal.workspace.pairs // CHUNK
-            self.face_level = np.zeros(self.pair_chunk.shape[0], dtype=np.int64)
+            nf = asm.thermal.workspace.pairs.shape[0]
+            self.face_level = np.zeros(nf, dtype=np.int64)
             self.elem_level = np.zeros(ne, dtype=np.int64)
+            self.elem_heat = np.zeros(ne, dtype=np.int64)
             # faces and elements sorted by level: a step visits only those it conducts
             self.face_order = level_order(self.face_level, self.elem_level, levels + 1)
 
-    def assign(self, dt_elem: np.ndarray, limit: float, x: np.ndarray) -> None:
+    def assign(self, dt_elem: np.ndarray, limit: float, x: np.ndarray, window: float) -> None:
         """Put the chunks on levels for the next window (all levels just met, so every element is
         up to date whatever level it gets); ``limit`` is the step times the margin over the
-        safety factor."""
+        safety factor, ``window`` the step times the margin (the heat levels' window)."""
         asm = self.asm
         chunk_levels(dt_elem, limit, self.levels, CHUNK, self.chunk_level)
         self.phases = [
@@ -229,9 +265,10 @@ class LevelSchedule:
             copy_rows(self.x_start[k - 1], x, self.nodes[k])
         if self.face_level is not None:
             ws = asm.thermal.workspace
-            face_levels(
-                self.pair_chunk, self.chunk_level, ws.ptr, ws.adj, self.face_level, self.elem_level
-            )
+            heat_levels(
+                ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, window, self.levels,
+                self.elem_heat, self.face_level, self.elem_level,
+            )  # fmt: skip
             self.face_order = level_order(
                 self.face_level, self.elem_level, self.levels + 1, self.face_order
             )

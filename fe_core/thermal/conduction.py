@@ -456,7 +456,7 @@ def conduction_step(
         Level of each face of ``work.pairs`` (None: every face at level 0).
     elem_level : (ne,) int64, optional
         Lowest level among each element's faces (given with ``face_level``; an element whose
-        faces are all above ``due_level`` is skipped). ``fe_core.solver.subcycling.face_levels``
+        faces are all above ``due_level`` is skipped). ``fe_core.solver.subcycling.heat_levels``
         makes both.
     due_level : int
         The faces of level ``<= due_level`` conduct in this call.

@@ -15,6 +15,7 @@ from fe_core.solver.subcycling import (
     add_scaled,
     chunk_levels,
     copy_rows,
+    heat_levels,
     level_nodes,
     level_phases,
     window_velocity,
@@ -93,6 +94,37 @@ def test_level_nodes_are_the_nodes_of_each_levels_elements():
     elem_level = levels[np.arange(conn.shape[0]) // CHUNK]
     for k in (1, 2):
         assert set(out[k].tolist()) == set(conn[elem_level == k].ravel().tolist())
+
+
+def test_heat_levels_follow_each_elements_heat_stability_limit():
+    """An element's heat level is the largest k <= K with 2^k window <= 0.5 m c / sum G (its
+    limit from the workspace's k, m c and A / d), 0 before any conduction; a face takes the
+    lower level of its two elements, an element the lowest of its faces."""
+    from fe_core.materials import elastic_aluminium
+    from fe_core.thermal import make_conduction_workspace, pack_conductivity
+
+    nodes, conn = grid(6, 1, 1)
+    ws = make_conduction_workspace(conn, nodes.shape[0], pack_conductivity([elastic_aluminium()]))
+    ne, nf = conn.shape[0], ws.pairs.shape[0]
+    out = [np.zeros(ne, dtype=np.int64), np.zeros(nf, dtype=np.int64), np.zeros(ne, dtype=np.int64)]
+    # before any conduction the workspace holds zeros: every face on level 0
+    heat_levels(ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, 1.0, 3, *out)
+    assert (out[1] == 0).all() and (out[2] == 0).all()
+    # G = k A / d = 1 on every face; capacities make the limits m c / sum G known
+    ws.kel[:] = 1.0
+    ws.geo[:] = 1.0
+    n_faces = np.diff(ws.ptr)  # 1 at the two ends, 2 inside
+    limit = np.array([1.0, 3.9, 4.0, 8.0, 100.0, 1e9])  # wanted m c / sum G (s)
+    ws.cap[:] = limit * n_faces
+    heat_levels(ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, 1.0, 3, *out)
+    # 2^k <= 0.5 limit: 1 -> 0 (0.5), 3.9 -> 0 (1.95 < 2), 4 -> 1, 8 -> 2, 100 and 1e9 -> 3 (K)
+    assert out[0].tolist() == [0, 0, 1, 2, 3, 3]
+    assert out[1].tolist() == [min(out[0][i], out[0][j]) for i, j in ws.pairs]
+    for e in range(ne):
+        assert out[2][e] == out[1][ws.adj[ws.ptr[e] : ws.ptr[e + 1]]].min()
+    # a larger window lowers every level by its power of two
+    heat_levels(ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, 2.0, 3, *out)
+    assert out[0].tolist() == [0, 0, 0, 1, 3, 3]
 
 
 @pytest.mark.parametrize(
