@@ -102,8 +102,8 @@ HEAT_WINDOW_FRACTION = 0.5
 
 
 @njit(cache=True, parallel=True)
-def heat_levels(pairs, kel, cap, geo, ptr, adj, window, max_level, elem_heat, face_level,
-                elem_level):  # fmt: skip
+def heat_levels(pairs, kel, cap, geo, ptr, adj, window, max_level, g_face, elem_heat,
+                face_level, elem_level):  # fmt: skip
     """Levels of the conduction faces by the heat stability limit of their elements.
 
     An element's limit ``m c / sum_j G_ij`` (``fe_core.thermal.conduction`` eq. 5) from the
@@ -123,6 +123,8 @@ def heat_levels(pairs, kel, cap, geo, ptr, adj, window, max_level, elem_heat, fa
     window : float
         The window of level 0 (the step) times the subcycling margin (s).
     max_level : int
+    g_face : (nf,) float64
+        Scratch: the faces' conductances G (W/K).
     elem_heat : (ne,) int64
         Out: the element levels.
     face_level : (nf,) int64
@@ -130,15 +132,15 @@ def heat_levels(pairs, kel, cap, geo, ptr, adj, window, max_level, elem_heat, fa
     elem_level : (ne,) int64
         Out: lowest level among the element's faces (``2^62`` for an element without faces).
     """
+    for f in prange(pairs.shape[0]):
+        ki = kel[pairs[f, 0]]
+        kj = kel[pairs[f, 1]]
+        s = ki + kj
+        g_face[f] = 2.0 * ki * kj / s * geo[f] if s > 0.0 else 0.0
     for e in prange(cap.shape[0]):
         g = 0.0
         for p in range(ptr[e], ptr[e + 1]):
-            f = adj[p]
-            ki = kel[pairs[f, 0]]
-            kj = kel[pairs[f, 1]]
-            s = ki + kj
-            if s > 0.0:
-                g += 2.0 * ki * kj / s * geo[f]
+            g += g_face[adj[p]]
         lim = HEAT_WINDOW_FRACTION * cap[e] / g if g > 0.0 else 0.0
         lv = 0
         w = 2.0 * window
@@ -246,6 +248,7 @@ class LevelSchedule:
             self.face_level = np.zeros(nf, dtype=np.int64)
             self.elem_level = np.zeros(ne, dtype=np.int64)
             self.elem_heat = np.zeros(ne, dtype=np.int64)
+            self.g_face = np.zeros(nf)
             # faces and elements sorted by level: a step visits only those it conducts
             self.face_order = level_order(self.face_level, self.elem_level, levels + 1)
 
@@ -266,7 +269,7 @@ class LevelSchedule:
         if self.face_level is not None:
             ws = asm.thermal.workspace
             heat_levels(
-                ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, window, self.levels,
+                ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, window, self.levels, self.g_face,
                 self.elem_heat, self.face_level, self.elem_level,
             )  # fmt: skip
             self.face_order = level_order(
