@@ -131,6 +131,11 @@ def heat_levels(pairs, kel, cap, geo, ptr, adj, window, max_level, g_face, elem_
         Out.
     elem_level : (ne,) int64
         Out: lowest level among the element's faces (``2^62`` for an element without faces).
+
+    Returns
+    -------
+    int
+        Number of faces and elements whose level changed (0: their order stays valid).
     """
     for f in prange(pairs.shape[0]):
         ki = kel[pairs[f, 0]]
@@ -148,13 +153,20 @@ def heat_levels(pairs, kel, cap, geo, ptr, adj, window, max_level, g_face, elem_
             lv += 1
             w *= 2.0
         elem_heat[e] = lv
+    changed = 0
     for f in prange(pairs.shape[0]):
-        face_level[f] = min(elem_heat[pairs[f, 0]], elem_heat[pairs[f, 1]])
+        lv = min(elem_heat[pairs[f, 0]], elem_heat[pairs[f, 1]])
+        if lv != face_level[f]:
+            changed += 1
+        face_level[f] = lv
     for e in prange(elem_level.shape[0]):
         lo = 1 << 62
         for p in range(ptr[e], ptr[e + 1]):
             lo = min(lo, face_level[adj[p]])
+        if lo != elem_level[e]:
+            changed += 1
         elem_level[e] = lo
+    return changed
 
 
 def level_nodes(
@@ -257,24 +269,31 @@ class LevelSchedule:
         up to date whatever level it gets); ``limit`` is the step times the margin over the
         safety factor, ``window`` the step times the margin (the heat levels' window)."""
         asm = self.asm
+        previous = self.chunk_level.copy()
         chunk_levels(dt_elem, limit, self.levels, CHUNK, self.chunk_level)
-        self.phases = [
-            level_phases(self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK)
-            for k in range(self.levels + 1)
-        ]
+        # the phases and level nodes follow from the chunk levels alone (unchanged in about
+        # half of the assignments of an impact)
+        if not self.nodes or not np.array_equal(previous, self.chunk_level):
+            self.phases = [
+                level_phases(
+                    self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK
+                )
+                for k in range(self.levels + 1)
+            ]
+            self.nodes = level_nodes(asm.conn, asm.n_nodes, self.chunk_level, self.levels, CHUNK)
         # every window starts here: the window start of a node new to a level is where it is now
-        self.nodes = level_nodes(asm.conn, asm.n_nodes, self.chunk_level, self.levels, CHUNK)
         for k in range(1, self.levels + 1):
             copy_rows(self.x_start[k - 1], x, self.nodes[k])
         if self.face_level is not None:
             ws = asm.thermal.workspace
-            heat_levels(
+            changed = heat_levels(
                 ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, window, self.levels, self.g_face,
                 self.elem_heat, self.face_level, self.elem_level,
             )  # fmt: skip
-            self.face_order = level_order(
-                self.face_level, self.elem_level, self.levels + 1, self.face_order
-            )
+            if changed:
+                self.face_order = level_order(
+                    self.face_level, self.elem_level, self.levels + 1, self.face_order
+                )
 
     def slow_forces(self, cycle: int, dt: float, t_new: float, x, f, element_forces) -> None:
         """The levels whose window ends with step ``cycle + 1`` (a multiple of ``2^k``): update

@@ -107,8 +107,11 @@ def test_heat_levels_follow_each_elements_heat_stability_limit():
     ws = make_conduction_workspace(conn, nodes.shape[0], pack_conductivity([elastic_aluminium()]))
     ne, nf = conn.shape[0], ws.pairs.shape[0]
     out = [np.zeros(ne, dtype=np.int64), np.zeros(nf, dtype=np.int64), np.zeros(ne, dtype=np.int64)]
-    # before any conduction the workspace holds zeros: every face on level 0
-    heat_levels(ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, 1.0, 3, np.zeros(nf), *out)
+    # before any conduction the workspace holds zeros: every face on level 0 (no change)
+    assert (
+        heat_levels(ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, 1.0, 3, np.zeros(nf), *out)
+        == 0
+    )
     assert (out[1] == 0).all() and (out[2] == 0).all()
     # G = k A / d = 1 on every face; capacities make the limits m c / sum G known
     ws.kel[:] = 1.0
@@ -116,7 +119,10 @@ def test_heat_levels_follow_each_elements_heat_stability_limit():
     n_faces = np.diff(ws.ptr)  # 1 at the two ends, 2 inside
     limit = np.array([1.0, 3.9, 4.0, 8.0, 100.0, 1e9])  # wanted m c / sum G (s)
     ws.cap[:] = limit * n_faces
-    heat_levels(ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, 1.0, 3, np.zeros(nf), *out)
+    changed = heat_levels(
+        ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, 1.0, 3, np.zeros(nf), *out
+    )
+    assert changed == np.count_nonzero(out[1]) + np.count_nonzero(out[2])
     # 2^k <= 0.5 limit: 1 -> 0 (0.5), 3.9 -> 0 (1.95 < 2), 4 -> 1, 8 -> 2, 100 and 1e9 -> 3 (K)
     assert out[0].tolist() == [0, 0, 1, 2, 3, 3]
     assert out[1].tolist() == [min(out[0][i], out[0][j]) for i, j in ws.pairs]
