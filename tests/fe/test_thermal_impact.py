@@ -88,3 +88,34 @@ def test_interval_fraction_is_validated():
     for bad in (-0.1, 0.6, "x"):
         with pytest.raises(InputError, match="interval_fraction"):
             ThermalOptions(conduction=True, interval_fraction=bad)
+
+
+def test_subcycled_conduction_matches_single_rate_conduction():
+    """Element subcycling with conduction on its own heat levels (fe_core.solver.subcycling
+    .heat_levels): the impact's temperatures and deformation stay those of the single-rate run,
+    energy balances, and most faces conduct less often than every step."""
+    from dataclasses import replace
+
+    kw = dict(diameter=20e-6, res=6, speed=500.0, t_particle=473.0)
+    out = {}
+    for k in (0, 2):
+        model = sphere_impact(**kw)
+        model = replace(
+            model,
+            options=replace(model.options, subcycle_levels=k),
+            thermal=ThermalOptions(conduction=True),
+        )
+        out[k] = run(model)
+        assert out[k].ok, out[k].message
+        assert out[k].history["balance_error"].abs().max() < 0.01
+    single, sub = out[0], out[2]
+    assert sub.stats["element_update_fraction"] < 0.8
+    t0, t1 = single.elements["temperature"], sub.elements["temperature"]
+    hot = t0 > 300.0
+    # measured (R/6): max 5.0 K, rms 0.94 K in the heated elements, peaks 1.0 K apart (558 K);
+    # 4.8 / 0.95 / 1.2 K with conduction on the mechanical levels; level weights of 1 instead of
+    # the window over the step give 66 / 12.9 / 44 K
+    assert np.abs(t1 - t0).max() < 8.0
+    assert np.sqrt(np.mean((t1 - t0)[hot] ** 2)) < 1.5
+    assert abs(t1.max() - t0.max()) < 2.0
+    assert np.abs(sub.nodes["u"] - single.nodes["u"]).max() < 2e-3 * kw["diameter"]
