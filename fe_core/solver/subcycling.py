@@ -59,12 +59,18 @@ def chunk_levels(dt_elem, limit, max_level, chunk, out):
         lo = dt_elem[c * chunk]
         for e in range(c * chunk + 1, min(ne, (c + 1) * chunk)):
             lo = min(lo, dt_elem[e])
-        k = 0
-        step = 2.0 * limit
-        while k < max_level and step <= lo:
-            k += 1
-            step *= 2.0
-        out[c] = k
+        out[c] = _largest_level(limit, lo, max_level)
+
+
+@njit(cache=True, inline="always")
+def _largest_level(base, allowed, max_level):
+    """The largest ``k <= max_level`` with ``2^k base <= allowed`` (0 if none)."""
+    k = 0
+    step = 2.0 * base
+    while k < max_level and step <= allowed:
+        k += 1
+        step *= 2.0
+    return k
 
 
 def level_phases(
@@ -147,12 +153,7 @@ def heat_levels(pairs, kel, cap, geo, ptr, adj, window, max_level, g_face, elem_
         for p in range(ptr[e], ptr[e + 1]):
             g += g_face[adj[p]]
         lim = HEAT_WINDOW_FRACTION * cap[e] / g if g > 0.0 else 0.0
-        lv = 0
-        w = 2.0 * window
-        while lv < max_level and w <= lim:
-            lv += 1
-            w *= 2.0
-        elem_heat[e] = lv
+        elem_heat[e] = _largest_level(window, lim, max_level)
     changed = 0
     for f in prange(pairs.shape[0]):
         lv = min(elem_heat[pairs[f, 0]], elem_heat[pairs[f, 1]])
@@ -223,7 +224,8 @@ def copy_rows(dst, src, nodes):
 
 class LevelSchedule:
     """The engine's subcycling state: levels of the chunks, the element pass's phases per level,
-    each level's window (start positions and time) and scratch, and the conduction face levels.
+    each level's window (start positions and time) and scratch, and the heat levels of the
+    conduction faces (:func:`heat_levels`) with their order.
 
     Parameters
     ----------
@@ -250,8 +252,9 @@ class LevelSchedule:
         if levels:
             self.v_window = np.zeros((n, 3))
             self.f_level = np.zeros((n, 3))  # zero outside the level pass that fills it
-        # heat conduction on the same levels: the highest level due this cycle, each level's
-        # window over the step, the face levels and each element's lowest face level
+        # heat conduction on levels of its own, on the same windows: the highest level due this
+        # cycle, each level's window over the step, the face levels, each element's lowest face
+        # level, and the heat_levels scratch (element levels, face conductances)
         self.due_level = 0
         self.level_weight = np.ones(levels + 1)
         self.face_level = None
