@@ -31,6 +31,7 @@ from fe_core.element.hex8_update import (
     OPT_Q2,
     element_pass,
 )
+from fe_core.solver.heat_coupling import HeatCoupling
 from fe_core.solver.mass_scaling import (
     body_added_fractions,
     momentum_preserving_update,
@@ -103,10 +104,8 @@ class _Engine:
         self.ms_ratio = np.zeros(ne)
         self.ms_added = np.zeros(n)
         self.ms_loss = 0.0
-        # multi-rate conduction: mechanical time not yet conducted, and the last stability limit
-        # (0 before the first conduction, so the first step conducts and measures it)
-        self.th_pending = 0.0
-        self.th_limit = 0.0
+        # heat conduction and contact heat exchange (None without ThermalOptions.conduction)
+        self.thermal = HeatCoupling(asm) if asm.thermal is not None else None
         if self.tied:
             tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
         self.st = ElementState.initial(asm.vol0, asm.temp0)
@@ -223,56 +222,12 @@ class _Engine:
         self.cohesive_stats = tuple(float(a) for a in acc)
 
     def _conduct(self, dt: float, final: bool = False) -> None:
-        """Heat conduction over the step just taken (x^{n+1}, this cycle's contact state):
-        moves heat between elements, updating temperature and internal energy together, so the
-        energy audit is unchanged. With ``ThermalOptions.interval_fraction`` the bulk conduction
-        waits until the steps since the last one add up to that fraction of its stability
-        limit (``final``: conduct what is pending now, the run ends with this step)."""
-        from fe_core.contact.surface import nodal_areas
+        """Heat conduction over the step just taken (``HeatCoupling.step``); its failures are
+        guards."""
         from fe_core.errors import SimulationFailed
-        from fe_core.thermal import conduction_step, contact_heat_step
 
-        th, asm, st = self.asm.thermal, self.asm, self.st
-        o = th.options
-        self.th_pending += dt
-        due = (
-            final
-            or o.interval_fraction == 0.0
-            or self.th_pending >= o.interval_fraction * self.th_limit
-        )
-        # the heat state both steps read and update
-        state = (self.x, asm.conn, st.temp, st.e_int, asm.elem_mass, asm.elem_mat, asm.materials)
         try:
-            if due and self.th_pending > 0.0:
-                stats = conduction_step(
-                    *state,
-                    self.th_pending,
-                    th.workspace,
-                    **o.conduction_kwargs(),
-                    **self.sched.conduction_kwargs(),
-                )
-                self.th_limit = stats.dt_limit
-                self.th_pending = 0.0
-            if dt == 0.0:
-                return
-            for ip, slave_faces, hw in th.links:
-                cp = asm.contact_passes[ip]
-                area = nodal_areas(self.x, slave_faces, asm.n_nodes)[cp.slave_nodes]
-                contact_heat_step(
-                    *state,
-                    th.conductivity,
-                    cp.slave_nodes,
-                    cp.faces,
-                    cp.face_elem,
-                    cp.slave_elem,
-                    cp.workspace.s_face,
-                    cp.workspace.s_gap,
-                    area,
-                    o.contact_conductance,
-                    dt,
-                    hw,
-                    **o.contact_kwargs(),
-                )
+            self.thermal.step(self.x, self.st, dt, final, self.sched.conduction_kwargs())
         except SimulationFailed as exc:
             raise _Guard("thermal", str(exc)) from exc
 
@@ -537,7 +492,7 @@ class _Engine:
                 if self.asm.cohesive_passes:
                     self._cohesive_forces(dt)
                 self._contact_forces(dt)
-                if self.asm.thermal is not None:
+                if self.thermal is not None:
                     final = self.t + dt >= o.end_time and (self.cycle + 1) % w == 0
                     self._conduct(dt, final=final)
                 if self.tied:
@@ -583,7 +538,7 @@ class _Engine:
                     raise _Guard(
                         "cycles", f"cycle limit {o.max_cycles} reached at t = {self.t:.3e} s"
                     )
-            if self.asm.thermal is not None and self.th_pending > 0.0:
+            if self.thermal is not None and self.thermal.pending > 0.0:
                 self._conduct(0.0, final=True)  # a kinetic-energy stop: heat not yet conducted
         except _Guard as g:
             status = "failed"
