@@ -79,10 +79,10 @@ class ConductionWorkspace:
         Temperature at which ``kel`` and ``cap`` were last evaluated (NaN: never): most elements
         of an impact (the far substrate) keep their temperature, and the two table lookups are
         the costliest part of the rates.
-    face_level0, elem_level0 : (nf,), (ne,) int64
+    face_level0 : (nf,) int64
         All zeros: the face levels of a single-rate step (made once, not per call).
     order0 : LevelOrder
-        Their order (every face and element on level 0).
+        Its order (every face and element on level 0).
     """
 
     n_elems: int
@@ -102,7 +102,6 @@ class ConductionWorkspace:
     ratio: np.ndarray
     t_prop: np.ndarray
     face_level0: np.ndarray
-    elem_level0: np.ndarray
     order0: LevelOrder
 
 
@@ -166,7 +165,6 @@ def make_conduction_workspace(
         ratio=np.zeros(ne),
         t_prop=np.full(ne, np.nan),
         face_level0=np.zeros(nf, dtype=np.int64),
-        elem_level0=np.zeros(ne, dtype=np.int64),
         order0=LevelOrder(
             np.arange(nf, dtype=np.int64),
             np.array([0, nf], dtype=np.int64),
@@ -177,7 +175,7 @@ def make_conduction_workspace(
 
 
 @njit(cache=True)
-def _counting_order(level, n_levels, order, ptr):
+def _order_by_level(level, n_levels, order, ptr):
     """The indices with ``level < n_levels`` sorted (stably) by level: ``ptr[k + 1]`` is the
     number of them with level ``<= k``. One sequential pass per level (a handful): four times
     faster than a counting sort, whose increments of one counter form a dependency chain."""
@@ -227,8 +225,8 @@ def level_order(
         )
     else:
         _check_order(where, out, nf, ne, n_levels)
-    _counting_order(face_level, n_levels, out.face_order, out.face_ptr)
-    _counting_order(elem_level, n_levels, out.elem_order, out.elem_ptr)
+    _order_by_level(face_level, n_levels, out.face_order, out.face_ptr)
+    _order_by_level(elem_level, n_levels, out.elem_order, out.elem_ptr)
     return out
 
 
