@@ -31,6 +31,7 @@ from fe_core.element.hex8_update import (
     OPT_Q2,
     element_pass,
 )
+from fe_core.errors import SimulationFailed
 from fe_core.solver.heat_coupling import HeatCoupling
 from fe_core.solver.mass_scaling import (
     body_added_fractions,
@@ -224,8 +225,6 @@ class _Engine:
     def _conduct(self, dt: float, final: bool = False) -> None:
         """Heat conduction over the step just taken (``HeatCoupling.step``); its failures are
         guards."""
-        from fe_core.errors import SimulationFailed
-
         try:
             self.thermal.step(self.x, self.st, dt, final, self.sched.conduction_kwargs())
         except SimulationFailed as exc:
