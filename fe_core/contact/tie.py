@@ -239,3 +239,28 @@ def tie_scatter(a, v, slaves, masters, weights):
                 vv += w * v[masters[i, k], c]
             a[s, c] = aa
             v[s, c] = vv
+
+
+@njit(cache=True)
+def tie_kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, slaves, masters, weights):
+    """The slaves' part of ``fe_core.solver.nodal.kick_drift``, before that sweep: each slave's
+    acceleration and integer-step velocity interpolated from its masters' (computed here as
+    ``half_kick`` computes them, so bitwise what ``tie_scatter`` gives), then its half kick of
+    ``dt_next`` and drift; ``f_s = 0``. Like ``kick_drift`` it stores no acceleration."""
+    h = 0.5 * dt
+    h2 = 0.5 * dt_next
+    for i in range(slaves.shape[0]):
+        s = slaves[i]
+        for c in range(3):
+            aa = 0.0
+            vv = 0.0
+            for k in range(4):
+                w = weights[i, k]
+                m = masters[i, k]
+                am = f[m, c] * inv_mass[m] * vmask[m, c]
+                aa += w * am
+                vv += w * (v[m, c] + h * am)
+            vk = (vv + h2 * aa) * vmask[s, c]
+            v[s, c] = vk
+            x[s, c] += dt_next * vk
+            f[s, c] = 0.0

@@ -21,7 +21,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from fe_core.contact.tie import reduced_mass, tie_gather, tie_masses, tie_scatter
+from fe_core.contact.tie import (
+    reduced_mass,
+    tie_gather,
+    tie_kick_drift,
+    tie_masses,
+    tie_scatter,
+)
 from fe_core.element.hex8_update import (
     N_OPT,
     OPT_HG_PLASTIC,
@@ -44,6 +50,7 @@ from fe_core.solver.nodal import (
     half_kick,
     half_kick_drift,
     heat_to_temperature,
+    kick_drift,
     kinetic_energy,
 )
 from fe_core.solver.results import RunResult, element_fields, history_frame
@@ -93,6 +100,7 @@ class _Engine:
         self.v = asm.v0.copy()
         self.a = np.zeros((n, 3))
         self.f = np.zeros((n, 3))
+        self.f_clean = False  # f zeroed by the fused kick-drift: the element pass need not
         # with tied regions, a = f / m uses the masses with the slaves spread over their masters,
         # and energies and momenta those of the reduced system (fe_core.contact.tie)
         self.tied = asm.tie_slaves is not None
@@ -107,8 +115,11 @@ class _Engine:
         self.ms_loss = 0.0
         # heat conduction and contact heat exchange (None without ThermalOptions.conduction)
         self.thermal = HeatCoupling(asm) if asm.thermal is not None else None
+        # nodes the fused kick-drift leaves to tie_kick_drift
+        self.kick_skip = np.zeros(n, dtype=np.uint8)
         if self.tied:
             tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
+            self.kick_skip[asm.tie_slaves] = 1
         self.st = ElementState.initial(asm.vol0, asm.temp0)
         self.dt_elem = np.zeros(ne)
         # element subcycling (fe_core.solver.subcycling); one level when off
@@ -142,8 +153,10 @@ class _Engine:
         asm, st, mat = self.asm, self.st, self.asm.materials
         phase_ptr, phase_blocks, n_elems = self.sched.phases[level]
         self.elem_updates += n_elems
+        clear_f = f is None and not self.f_clean
         if f is None:
             f = self.f
+            self.f_clean = False
         element_pass(
             self.x,
             v,
@@ -182,7 +195,7 @@ class _Engine:
             phase_blocks,
             self.sched.chunk_level,
             level,
-            f is self.f,
+            clear_f,
             f,
             self.dt_elem,
         )
@@ -467,9 +480,12 @@ class _Engine:
         if w > 1:
             jac_every = hist_every * -(-jac_every // hist_every)
             self._assign_levels(dt)
+        drifted = False  # this cycle's half kick and drift done by the previous one's kick_drift
         try:
             while self.t < o.end_time or self.cycle % w:
-                half_kick_drift(self.x, self.v, self.a, self.asm.vmask, dt)
+                if not drifted:
+                    half_kick_drift(self.x, self.v, self.a, self.asm.vmask, dt)
+                drifted = False
                 self._element_forces(dt, self.v)
                 if w > 1:
                     self.sched.slow_forces(
@@ -496,9 +512,6 @@ class _Engine:
                     self._conduct(dt, final=final)
                 if self.tied:
                     tie_gather(self.f, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
-                half_kick(self.v, self.a, self.f, self.inv_mass, self.asm.vmask, dt)
-                if self.tied:
-                    tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
                 self.t += dt
                 self.cycle += 1
                 # The last step may end past end_time by less than one step (with subcycling, by
@@ -518,7 +531,27 @@ class _Engine:
                     self.step_cuts += 1
                 else:
                     dt_next = dt
-                if self.cycle % hist_every == 0 or last:
+                record = self.cycle % hist_every == 0 or last
+                if not (record or dt_next < 1e-6 * dt0 or self.cycle >= o.max_cycles):
+                    # no history, no guard, not the end: this cycle's closing half kick and the
+                    # next one's half kick and drift in one sweep of the nodes (bitwise the same)
+                    if self.tied:
+                        tie_kick_drift(
+                            self.x, self.v, self.f, self.inv_mass, asm.vmask, dt,
+                            dt_next, asm.tie_slaves, asm.tie_masters, asm.tie_weights,
+                        )  # fmt: skip
+                    kick_drift(
+                        self.x, self.v, self.f, self.inv_mass, asm.vmask, dt, dt_next,
+                        self.kick_skip,
+                    )  # fmt: skip
+                    self.f_clean = True
+                    drifted = True
+                    dt = dt_next
+                    continue
+                half_kick(self.v, self.a, self.f, self.inv_mass, asm.vmask, dt)
+                if self.tied:
+                    tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
+                if record:
                     rec = self._record(dt, dt_next)
                     self._check(rec, self.cycle % jac_every == 0 or last)
                     if self.progress is not None:

@@ -34,6 +34,32 @@ def half_kick(v, a, f, inv_mass, vmask, dt):
             v[i, k] += h * ak
 
 
+@njit(cache=True, parallel=True)
+def kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, skip):
+    """:func:`half_kick` of step ``dt`` then :func:`half_kick_drift` of step ``dt_next`` in one
+    sweep of the nodes (the two passes each read and write the nodal arrays), and ``f = 0`` for
+    the next force evaluation. The same operations in the same order: bitwise the same state.
+    The acceleration is not stored: only a history record (after :func:`half_kick`) and
+    :func:`half_kick_drift` read it, and the engine fuses no cycle that ends with a record.
+
+    ``skip`` (n,) uint8: nodes left untouched (tie slaves, done by
+    ``fe_core.contact.tie.tie_kick_drift`` before this sweep, from their masters' values).
+    """
+    n = x.shape[0]
+    h = 0.5 * dt
+    h2 = 0.5 * dt_next
+    for i in prange(n):
+        if skip[i]:
+            continue
+        im = inv_mass[i]
+        for k in range(3):
+            ak = f[i, k] * im * vmask[i, k]
+            vk = ((v[i, k] + h * ak) + h2 * ak) * vmask[i, k]
+            v[i, k] = vk
+            x[i, k] += dt_next * vk
+            f[i, k] = 0.0
+
+
 @njit(cache=True)
 def heat_to_temperature(heat, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, temp):
     """Turn deposited heat (J per element) into a temperature rise ``Q / (m c_p(T))``; clears heat."""
