@@ -284,9 +284,11 @@ class LevelSchedule:
                 for k in range(self.levels + 1)
             ]
             self.nodes = level_nodes(asm.conn, asm.n_nodes, self.chunk_level, self.levels, CHUNK)
-        # every window starts here: the window start of a node new to a level is where it is now
-        for k in range(1, self.levels + 1):
-            copy_rows(self.x_start[k - 1], x, self.nodes[k])
+            # every window starts here: the window start of a node new to a level is where it
+            # is now (with the nodes unchanged, slow_forces has just set every start to x: all
+            # windows ended with this cycle)
+            for k in range(1, self.levels + 1):
+                copy_rows(self.x_start[k - 1], x, self.nodes[k])
         if self.face_level is not None:
             ws = asm.thermal.workspace
             changed = heat_levels(
