@@ -22,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from fe_core.errors import InputError
 
@@ -241,7 +241,7 @@ def tie_scatter(a, v, slaves, masters, weights):
             v[s, c] = vv
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def tie_kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, slaves, masters, weights):
     """The slaves' part of ``fe_core.solver.nodal.kick_drift``, before that sweep: each slave's
     acceleration and integer-step velocity interpolated from its masters' (computed here as
@@ -249,7 +249,8 @@ def tie_kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, slaves, masters, weigh
     ``dt_next`` and drift; ``f_s = 0``. Like ``kick_drift`` it stores no acceleration."""
     h = 0.5 * dt
     h2 = 0.5 * dt_next
-    for i in range(slaves.shape[0]):
+    # parallel: a slave writes only its own rows and reads only masters (never slaves)
+    for i in prange(slaves.shape[0]):
         s = slaves[i]
         for c in range(3):
             aa = 0.0
