@@ -203,7 +203,11 @@ class _Engine:
     def _assign_levels(self, dt: float) -> None:
         o = self.model.options
         self.sched.assign(
-            self.dt_elem, dt * o.subcycle_margin / o.dt_safety, self.x, dt * o.subcycle_margin
+            self.dt_elem,
+            dt * o.subcycle_margin / o.dt_safety,
+            self.x,
+            dt * o.subcycle_margin,
+            self.cycle,
         )
 
     def _cohesive_forces(self, dt: float) -> None:
@@ -235,11 +239,15 @@ class _Engine:
             acc += stats[[C_DISSIPATED, C_ELASTIC_ENERGY, C_BONDED_AREA, C_TIED, C_FAILED, C_FORCE]]
         self.cohesive_stats = tuple(float(a) for a in acc)
 
-    def _conduct(self, dt: float, final: bool = False) -> None:
-        """Heat conduction over the step just taken (``HeatCoupling.step``); its failures are
-        guards."""
+    def _conduct(self, dt: float, final: bool = False, flush: dict | None = None) -> None:
+        """Heat conduction over the step just taken (``HeatCoupling.step``), or with ``flush``
+        only the bulk conduction of the heat windows still open (``LevelSchedule.open_heat``);
+        its failures are guards."""
         try:
-            self.thermal.step(self.x, self.st, dt, final, self.sched.conduction_kwargs())
+            if flush is not None:
+                self.thermal.flush(self.x, self.st, dt, flush)
+            else:
+                self.thermal.step(self.x, self.st, dt, final, self.sched.conduction_kwargs())
         except SimulationFailed as exc:
             raise _Guard("thermal", str(exc)) from exc
 
@@ -509,6 +517,7 @@ class _Engine:
                 self._contact_forces(dt)
                 if self.thermal is not None:
                     final = self.t + dt >= o.end_time and (self.cycle + 1) % w == 0
+                    self.sched.heat_windows(self.cycle, dt, self.t + dt, final)
                     self._conduct(dt, final=final)
                 if self.tied:
                     tie_gather(self.f, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
@@ -572,6 +581,8 @@ class _Engine:
                     )
             if self.thermal is not None and self.thermal.pending > 0.0:
                 self._conduct(0.0, final=True)  # a kinetic-energy stop: heat not yet conducted
+            if self.thermal is not None and (flush := self.sched.open_heat(self.t, dt)):
+                self._conduct(dt, flush=flush)  # the same, for heat windows still open
         except _Guard as g:
             status = "failed"
             where = ", ".join(f"{k} {v}" for k, v in g.details.items())

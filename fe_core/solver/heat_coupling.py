@@ -62,6 +62,23 @@ class HeatCoupling:
             self.pending = 0.0
         if dt == 0.0:
             return
+        self._contact_exchange(x, st, dt)
+
+    def flush(self, x: np.ndarray, st: ElementState, dt: float, level_kwargs: dict) -> None:
+        """Bulk conduction of the heat windows still open at the end of a run
+        (``LevelSchedule.open_heat``: their weights relative to ``dt``), no contact exchange
+        (it ran with the step)."""
+        th = self.asm.thermal
+        state = (x, self.asm.conn, st.temp, st.e_int, self.asm.elem_mass, self.asm.elem_mat,
+                 self.asm.materials)  # fmt: skip
+        conduction_step(*state, dt, th.workspace, **th.options.conduction_kwargs(), **level_kwargs)
+
+    def _contact_exchange(self, x: np.ndarray, st: ElementState, dt: float) -> None:
+        """The contact heat exchange of the step ``dt``."""
+        asm = self.asm
+        th = asm.thermal
+        o = th.options
+        state = (x, asm.conn, st.temp, st.e_int, asm.elem_mass, asm.elem_mat, asm.materials)
         for ip, slave_faces, hw in th.links:
             cp = asm.contact_passes[ip]
             area = nodal_areas(x, slave_faces, asm.n_nodes)[cp.slave_nodes]

@@ -101,6 +101,12 @@ def level_phases(
     return ptr, phase_blocks[keep].astype(np.int64), n_elems
 
 
+#: heat conduction's levels reach this many above the mechanical ones (``K``): the heat limit
+#: scales as ``h^2`` and the mechanical step as ``h``, so at 25 elements per radius almost every
+#: face could conduct every 32 steps or less often, and with its levels capped at ``K = 3`` the
+#: conduction still visited an eighth of the faces every step
+HEAT_EXTRA_LEVELS = 2
+
 #: a face's heat window is at most this fraction of the heat stability limit (5) of
 #: ``fe_core.thermal.conduction`` of its two elements (at half the limit the explicit update of
 #: an element's own mode keeps half of its difference: no overshoot, little damping error)
@@ -252,25 +258,32 @@ class LevelSchedule:
         if levels:
             self.v_window = np.zeros((n, 3))
             self.f_level = np.zeros((n, 3))  # zero outside the level pass that fills it
-        # heat conduction on levels of its own, on the same windows: the highest level due this
-        # cycle, each level's window over the step, the face levels, each element's lowest face
-        # level, and the heat_levels scratch (element levels, face conductances)
+        # heat conduction on levels of its own, up to HEAT_EXTRA_LEVELS above K, on windows of
+        # 2^k steps aligned like the mechanical ones: the highest level due this cycle, each
+        # level's window over the step and start time, the face levels, each element's lowest
+        # face level, and the heat_levels scratch (element levels, face conductances)
+        self.heat_max = levels + HEAT_EXTRA_LEVELS if levels and asm.thermal is not None else 0
         self.due_level = 0
-        self.level_weight = np.ones(levels + 1)
+        self.level_weight = np.ones(self.heat_max + 1)
+        self.t_heat = np.zeros(self.heat_max + 1)
         self.face_level = None
-        if levels and asm.thermal is not None:
+        if self.heat_max:
             nf = asm.thermal.workspace.pairs.shape[0]
             self.face_level = np.zeros(nf, dtype=np.int64)
             self.elem_level = np.zeros(ne, dtype=np.int64)
             self.elem_heat = np.zeros(ne, dtype=np.int64)
             self.g_face = np.zeros(nf)
             # faces and elements sorted by level: a step visits only those it conducts
-            self.face_order = level_order(self.face_level, self.elem_level, levels + 1)
+            self.face_order = level_order(self.face_level, self.elem_level, self.heat_max + 1)
 
-    def assign(self, dt_elem: np.ndarray, limit: float, x: np.ndarray, window: float) -> None:
+    def assign(
+        self, dt_elem: np.ndarray, limit: float, x: np.ndarray, window: float, cycle: int
+    ) -> None:
         """Put the chunks on levels for the next window (all levels just met, so every element is
         up to date whatever level it gets); ``limit`` is the step times the margin over the
-        safety factor, ``window`` the step times the margin (the heat levels' window)."""
+        safety factor, ``window`` the step times the margin (the heat levels' window). The heat
+        levels are assigned only where all heat windows meet (``cycle`` a multiple of
+        ``2^heat_max``): a face changing level inside its window would lose or repeat heat."""
         asm = self.asm
         previous = self.chunk_level.copy()
         chunk_levels(dt_elem, limit, self.levels, CHUNK, self.chunk_level)
@@ -289,15 +302,15 @@ class LevelSchedule:
             # windows ended with this cycle)
             for k in range(1, self.levels + 1):
                 copy_rows(self.x_start[k - 1], x, self.nodes[k])
-        if self.face_level is not None:
+        if self.face_level is not None and cycle % (1 << self.heat_max) == 0:
             ws = asm.thermal.workspace
             changed = heat_levels(
-                ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, window, self.levels, self.g_face,
-                self.elem_heat, self.face_level, self.elem_level,
+                ws.pairs, ws.kel, ws.cap, ws.geo, ws.ptr, ws.adj, window, self.heat_max,
+                self.g_face, self.elem_heat, self.face_level, self.elem_level,
             )  # fmt: skip
             if changed:
                 self.face_order = level_order(
-                    self.face_level, self.elem_level, self.levels + 1, self.face_order
+                    self.face_level, self.elem_level, self.heat_max + 1, self.face_order
                 )
 
     def slow_forces(self, cycle: int, dt: float, t_new: float, x, f, element_forces) -> None:
@@ -306,13 +319,10 @@ class LevelSchedule:
         add their forces into ``f`` with the weight ``window / dt`` (their impulse, split over
         the two half kicks at the window's end)."""
         c1 = cycle + 1
-        self.due_level = 0
         for k in range(1, self.levels + 1):
             if c1 % (1 << k):
                 break
             win = t_new - self.t_start[k - 1]
-            self.due_level = k
-            self.level_weight[k] = win / dt
             nodes = self.nodes[k]
             if self.phases[k][2]:
                 window_velocity(x, self.x_start[k - 1], 1.0 / win, nodes, self.v_window)
@@ -320,6 +330,35 @@ class LevelSchedule:
                 add_scaled(f, self.f_level, win / dt, nodes)
             copy_rows(self.x_start[k - 1], x, nodes)
             self.t_start[k - 1] = t_new
+
+    def heat_windows(self, cycle: int, dt: float, t_new: float, final: bool) -> None:
+        """Close the heat windows that end with step ``cycle + 1`` (a multiple of ``2^k``; every
+        one when ``final``, the run ending there): the faces of those levels conduct now, each
+        the heat of its own window (weight: window over ``dt``)."""
+        if self.face_level is None:
+            return
+        c1 = cycle + 1
+        top = 0
+        while top < self.heat_max and (final or c1 % (2 << top) == 0):
+            top += 1
+        self.due_level = top
+        for k in range(1, top + 1):
+            self.level_weight[k] = (t_new - self.t_heat[k]) / dt
+            self.t_heat[k] = t_new
+
+    def open_heat(self, t: float, dt: float) -> dict | None:
+        """Conduction arguments that close every heat window still open at ``t`` (a run stopped
+        by its kinetic energy between heat windows), weights relative to ``dt``; None when none
+        is open. The levels already closed at ``t`` get weight 0, level 0 too."""
+        if self.face_level is None or not (self.t_heat[1:] < t).any():
+            return None
+        kw = self.conduction_kwargs()
+        weight = np.zeros_like(self.level_weight)
+        for k in range(1, self.heat_max + 1):
+            weight[k] = (t - self.t_heat[k]) / dt
+            self.t_heat[k] = t
+        kw.update(due_level=self.heat_max, level_weight=weight)
+        return kw
 
     def conduction_kwargs(self) -> dict:
         """Face-level arguments of ``fe_core.thermal.conduction_step`` (empty: single rate)."""

@@ -112,10 +112,86 @@ def test_subcycled_conduction_matches_single_rate_conduction():
     assert sub.stats["element_update_fraction"] < 0.8
     t0, t1 = single.elements["temperature"], sub.elements["temperature"]
     hot = t0 > 300.0
-    # measured (R/6): max 5.0 K, rms 0.94 K in the heated elements, peaks 1.0 K apart (558 K);
-    # 4.8 / 0.95 / 1.2 K with conduction on the mechanical levels; level weights of 1 instead of
-    # the window over the step give 66 / 12.9 / 44 K
+    # measured (R/6): max 5.8 K, rms 0.96 K in the heated elements, peaks 0.3 K apart (558 K)
+    # with heat levels up to K + 2; 5.0 / 0.94 / 1.0 K with them capped at K, 4.8 / 0.95 / 1.2 K
+    # with conduction on the mechanical levels; level weights of 1 instead of the window over
+    # the step give 66 / 12.9 / 44 K
     assert np.abs(t1 - t0).max() < 8.0
     assert np.sqrt(np.mean((t1 - t0)[hot] ** 2)) < 1.5
     assert abs(t1.max() - t0.max()) < 2.0
     assert np.abs(sub.nodes["u"] - single.nodes["u"]).max() < 2e-3 * kw["diameter"]
+
+
+def _subcycled_thermal_impact(levels, **opts):
+    from dataclasses import replace
+
+    model = sphere_impact(diameter=20e-6, res=6, speed=500.0, t_particle=473.0, **opts)
+    return replace(
+        model,
+        options=replace(model.options, subcycle_levels=levels),
+        thermal=ThermalOptions(conduction=True),
+    )
+
+
+def test_heat_windows_close_on_their_cycles_and_all_at_the_end():
+    """Heat levels reach HEAT_EXTRA_LEVELS above the mechanical ones; level k closes every 2^k
+    cycles with the heat of its whole window, every window closes at the run's last step, and
+    a stop between heat windows gets the open ones (weights 0 for the closed levels)."""
+    from fe_core.solver.subcycling import HEAT_EXTRA_LEVELS, LevelSchedule
+
+    asm = assemble(_subcycled_thermal_impact(1))
+    sched = LevelSchedule(1, asm, asm.x0)
+    top = sched.heat_max
+    assert top == 1 + HEAT_EXTRA_LEVELS >= 2
+    n = 1 << top
+    for cycle in range(n):  # dt = 1: the weights are cycle counts, exact
+        sched.heat_windows(cycle, 1.0, cycle + 1.0, final=False)
+        c1 = cycle + 1
+        due = max(k for k in range(top + 1) if c1 % (1 << k) == 0)
+        assert sched.due_level == due
+        assert sched.level_weight[1 : due + 1].tolist() == [2.0**k for k in range(1, due + 1)]
+    assert sched.open_heat(float(n), 1.0) is None  # all windows met at 2^top
+    # a last step three cycles on closes every window with its own length
+    for cycle in range(n, n + 3):
+        sched.heat_windows(cycle, 1.0, cycle + 1.0, final=cycle == n + 2)
+    assert sched.due_level == top
+    assert sched.level_weight[1:].tolist() == [1.0] + [3.0] * (top - 1)
+    # three cycles on (cycle counts 2^top + 4, + 5, + 6) levels 1 and 2 closed at + 4, level 1
+    # again at + 6: a stop there flushes level 2 (2 cycles) and the higher ones (3 cycles);
+    # levels 0 and 1 weigh nothing
+    for cycle in range(n + 3, n + 6):
+        sched.heat_windows(cycle, 1.0, cycle + 1.0, final=False)
+    flush = sched.open_heat(n + 6.0, 1.0)
+    assert flush["due_level"] == top
+    assert flush["level_weight"].tolist() == [0.0, 0.0, 2.0] + [3.0] * (top - 2)
+    assert sched.open_heat(n + 6.0, 1.0) is None
+    # heat levels are reassigned only where every heat window meets
+    sched.face_level[:] = 99
+    sched.assign(np.full(asm.n_elements, 1.0), 1.0, asm.x0, 1.0, 2)
+    assert (sched.face_level == 99).all()
+    sched.assign(np.full(asm.n_elements, 1.0), 1.0, asm.x0, 1.0, n)
+    assert sched.face_level.max() <= top
+
+
+def test_kinetic_energy_stop_between_heat_windows_conducts_the_open_ones(monkeypatch):
+    """A subcycled run stopped by its kinetic energy where the top heat windows are still open
+    conducts them before it returns; that heat moves between elements, conserving sum m e."""
+    from fe_core.solver.heat_coupling import HeatCoupling
+
+    calls = []
+    original = HeatCoupling.flush
+
+    def flush(self, x, st, dt, level_kwargs):
+        energy = float((self.asm.elem_mass * st.e_int).sum())
+        before = st.temp.copy()
+        original(self, x, st, dt, level_kwargs)
+        calls.append((energy, float((self.asm.elem_mass * st.e_int).sum()), before, st.temp))
+
+    monkeypatch.setattr(HeatCoupling, "flush", flush)
+    r = run(_subcycled_thermal_impact(2, ke_stop_fraction=0.5, history_interval=4))
+    assert r.ok and "kinetic energy below" in r.message
+    assert r.cycles % 16 != 0  # stopped inside a level-4 heat window
+    assert len(calls) == 1
+    e0, e1, t_before, t_after = calls[0]
+    assert abs(e1 - e0) <= 1e-12 * abs(e0)
+    assert np.abs(t_after - t_before).max() > 0.01  # the open windows' heat did move
