@@ -11,6 +11,10 @@ Figures (printed as one JSON object):
   and ``contact_fraction_of_element_cost`` in that impact;
 - ``extra_ns_per_element_cycle_<module>``: added cost of damage, temperature tables and friction
   heating when switched on.
+
+Every figure is the median over the timed cycles of the time of one cycle (``statistic``): on a
+shared machine a few cycles are slowed by other work, and the mean of 30 cycles moved by 30 %
+between consecutive runs where the median moves by a few.
 """
 
 from __future__ import annotations
@@ -42,29 +46,29 @@ def _compression_model(n_side: int, material, damage: bool = False) -> Model:
 
 
 def _time_cycles(engine: _Engine, cycles: int, warmup: int) -> tuple[float, float]:
-    """Advance ``engine`` by ``warmup`` then ``cycles`` cycles; return (s per cycle total, s per
-    cycle in the element pass)."""
+    """Advance ``engine`` by ``warmup`` then ``cycles`` cycles; return the median over the timed
+    cycles of (s per cycle total, s per cycle in the element pass)."""
     from fe_core.solver.nodal import half_kick, half_kick_drift
 
     asm = engine.asm
     dt = 0.0
     engine._element_forces(1.0, np.zeros_like(engine.v))
     dt = 0.9 * float(engine.dt_elem.min())
-    t_el = 0.0
-    t0 = 0.0
+    t_all = []
+    t_el = []
     for k in range(warmup + cycles):
-        if k == warmup:
-            t0 = time.perf_counter()
-            t_el = 0.0
+        t0 = time.perf_counter()
         half_kick_drift(engine.x, engine.v, engine.a, asm.vmask, dt)
         te = time.perf_counter()
         engine._element_forces(dt, engine.v)
-        t_el += time.perf_counter() - te
+        t1 = time.perf_counter()
         engine._contact_forces(dt)
         half_kick(engine.v, engine.a, engine.f, engine.inv_mass, asm.vmask, dt)
         dt = 0.9 * float(engine.dt_elem.min())
-    total = time.perf_counter() - t0
-    return total / cycles, t_el / cycles
+        if k >= warmup:
+            t_all.append(time.perf_counter() - t0)
+            t_el.append(t1 - te)
+    return float(np.median(t_all)), float(np.median(t_el))
 
 
 def _block_cost(n_side: int, material, cycles: int, threads: int, damage=False) -> dict:
@@ -111,8 +115,8 @@ def _contact_cost(resolution: int, cycles: int, friction_heating: bool) -> dict:
     eng = _Engine(model, assemble(model), None)
     # Advance into contact first so the timed cycles have an active interface.
     _time_cycles(eng, 5, warmup=40)
-    t_c = 0.0
-    t_e = 0.0
+    t_c = []
+    t_e = []
     from fe_core.solver.nodal import half_kick, half_kick_drift
 
     dt = 0.9 * float(eng.dt_elem.min())
@@ -125,11 +129,12 @@ def _contact_cost(resolution: int, cycles: int, friction_heating: bool) -> dict:
         t2 = time.perf_counter()
         half_kick(eng.v, eng.a, eng.f, eng.inv_mass, eng.asm.vmask, dt)
         dt = 0.9 * float(eng.dt_elem.min())
-        t_e += t1 - t0
-        t_c += t2 - t1
+        t_e.append(t1 - t0)
+        t_c.append(t2 - t1)
     slaves = sum(cp.slave_nodes.shape[0] for cp in eng.asm.contact_passes)
+    t_c, t_e = float(np.median(t_c)), float(np.median(t_e))
     return {
-        "contact_ns_per_node_cycle": t_c / cycles / slaves * 1e9,
+        "contact_ns_per_node_cycle": t_c / slaves * 1e9,
         "contact_fraction_of_element_cost": t_c / t_e,
         "impact_elements": eng.asm.n_elements,
         "impact_slave_nodes": slaves,
@@ -160,6 +165,7 @@ def run_fe_benchmark(
     return {
         "elements": one["elements"],
         "cycles": cycles,
+        "statistic": "median over the timed cycles",
         "threads_available": threads_avail,
         "ns_per_element_cycle_1thread": round(one["ns_total"], 1),
         "ns_per_element_cycle_2threads": round(two["ns_total"], 1),
