@@ -117,14 +117,53 @@ def build_face_grid(
         Number of entries, or ``-needed`` when ``cell_items`` is too small (nothing is usable
         then; grow the arrays and call again).
     """
-    nf = faces.shape[0]
+    if faces.shape[0]:
+        _face_boxes(x, faces, capture, inside_tol, delta_abs, face_bb, face_cap, face_len)
+    return bin_boxes(face_bb, cell_start, cell_items, grid)
+
+
+@njit(cache=True)
+def face_boxes(x, faces, capture, inside_tol, delta_abs, face_bb, face_cap, face_len):
+    """The expanded boxes, capture distances and lengths of :func:`build_face_grid` alone."""
+    if faces.shape[0]:
+        _face_boxes(x, faces, capture, inside_tol, delta_abs, face_bb, face_cap, face_len)
+
+
+@njit(cache=True, parallel=True)
+def inflate_boxes(face_bb, face_len, margin, bin_bb):
+    """``bin_bb``: each box of ``face_bb`` grown by ``margin`` times its face length (m)."""
+    for f in prange(face_bb.shape[0]):
+        e = margin * face_len[f]
+        for c in range(3):
+            bin_bb[f, c] = face_bb[f, c] - e
+            bin_bb[f, 3 + c] = face_bb[f, 3 + c] + e
+
+
+@njit(cache=True, parallel=True)
+def boxes_escaped(face_bb, bin_bb):
+    """Number of boxes of ``face_bb`` not inside their ``bin_bb`` (NaN boxes count)."""
+    n = 0
+    for f in prange(face_bb.shape[0]):
+        inside = True
+        for c in range(3):
+            if not (bin_bb[f, c] <= face_bb[f, c] and face_bb[f, 3 + c] <= bin_bb[f, 3 + c]):
+                inside = False
+        if not inside:
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def bin_boxes(face_bb, cell_start, cell_items, grid):
+    """Bin the boxes ``face_bb`` (n_faces, 6) into the hashed grid (CSR): the second half of
+    :func:`build_face_grid`, also used with boxes grown for reuse over several steps."""
+    nf = face_bb.shape[0]
     grid[G_NENTRIES] = 0.0
     if nf == 0:
         grid[G_MASK] = 0.0
         cell_start[0] = 0
         cell_start[1] = 0
         return 0
-    _face_boxes(x, faces, capture, inside_tol, delta_abs, face_bb, face_cap, face_len)
     lo0, lo1, lo2 = np.inf, np.inf, np.inf
     hi0, hi1, hi2 = -np.inf, -np.inf, -np.inf
     ext_sum = 0.0

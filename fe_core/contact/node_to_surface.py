@@ -113,7 +113,16 @@ from ._nts_kernel import (  # noqa: F401  (S_* and N_* are re-exported)
     S_PREDICTIVE_DISSIPATION,
     contact_kernel,
 )
-from .bucket import N_GRID, build_face_grid, table_capacity
+from .bucket import (
+    G_NENTRIES,
+    N_GRID,
+    bin_boxes,
+    boxes_escaped,
+    build_face_grid,
+    face_boxes,
+    inflate_boxes,
+    table_capacity,
+)
 from .selection import speed_bound
 
 _WHERE = "ContactParameters"
@@ -225,12 +234,16 @@ class ContactWorkspace:
     counter: np.ndarray  # (1,) number of entries of `active` from the last call
     w_node: np.ndarray  # (n_nodes,) load share of master nodes (kept zero between calls)
     stats: np.ndarray  # (N_STATS,) output of the last call
+    bin_bb: np.ndarray  # (nf, 6) the grown boxes the grid was binned from (reused grid)
+    binned: bool = False  # the grid holds bin_bb (build_grid with reuse)
+    rebins: int = 0  # grids built (reuse: how often a box left its binned one)
 
     def reset(self) -> None:
         """Forget the previous call's forces (the next contact work uses this step only)."""
         self.counter[0] = 0
         self.w_node[:] = 0.0
         self.s_face[:] = -1
+        self.binned = False
 
     def grow(self, needed: int) -> None:
         """Enlarge the bucket arrays to hold at least ``needed`` entries (amortized, rare)."""
@@ -268,7 +281,12 @@ def make_contact_workspace(
         counter=np.zeros(1, dtype=np.int64),
         w_node=np.zeros(int(n_nodes)),
         stats=np.zeros(N_STATS),
+        bin_bb=np.zeros((nf, 6)),
     )
+
+
+#: growth of a face's box, in face lengths, when a grid is binned for reuse (``build_grid``)
+BIN_MARGIN = 0.25
 
 
 def build_grid(
@@ -279,11 +297,18 @@ def build_grid(
     params: np.ndarray,
     dt: float,
     work: ContactWorkspace,
+    reuse: bool = False,
 ) -> int:
     """(Re)build the bucket grid of ``faces`` into ``work``; returns the number of entries.
 
     The capture distance of a face is ``max(capture * sqrt(area), 2 dt (max|v_slave| +
     max|v_face|))`` so that no closing pair can cross it within one step undetected.
+
+    With ``reuse`` the faces are binned with their boxes grown by ``BIN_MARGIN`` of their
+    length, and later calls recompute the boxes (and capture distances) but keep the grid while
+    every box stays inside its grown one. A query still tests each candidate against its current
+    box, so it finds exactly the faces a fresh grid gives (in another order within a bucket);
+    the grid is rebuilt about every ``BIN_MARGIN * length / (v dt)`` steps instead of each one.
     """
     delta_abs = 2.0 * dt * speed_bound(v, slave_nodes, faces)
     args = (
@@ -296,10 +321,24 @@ def build_grid(
         work.face_cap,
         work.face_len,
     )
-    n = build_face_grid(*args, work.cell_start, work.cell_items, work.grid)
+    if not reuse:
+        work.binned = False
+        work.rebins += 1
+        n = build_face_grid(*args, work.cell_start, work.cell_items, work.grid)
+        if n < 0:
+            work.grow(-n)
+            n = build_face_grid(*args, work.cell_start, work.cell_items, work.grid)
+        return n
+    face_boxes(*args)
+    if work.binned and boxes_escaped(work.face_bb, work.bin_bb) == 0:
+        return int(work.grid[G_NENTRIES])
+    inflate_boxes(work.face_bb, work.face_len, BIN_MARGIN, work.bin_bb)
+    work.rebins += 1
+    n = bin_boxes(work.bin_bb, work.cell_start, work.cell_items, work.grid)
     if n < 0:
         work.grow(-n)
-        n = build_face_grid(*args, work.cell_start, work.cell_items, work.grid)
+        n = bin_boxes(work.bin_bb, work.cell_start, work.cell_items, work.grid)
+    work.binned = n > 0
     return n
 
 
@@ -363,7 +402,7 @@ def contact_pass(
             f"a workspace made for (n_nodes, ns, nf) = "
             f"{(x.shape[0], slave_nodes.shape[0], faces.shape[0])}",
         )
-    build_grid(x, v, slave_nodes, faces, params_array, dt, work)
+    build_grid(x, v, slave_nodes, faces, params_array, dt, work, reuse=True)
     contact_kernel(
         x,
         v,

@@ -144,3 +144,43 @@ def test_projection_on_warped_face_is_closest_point():
         assert abs(r @ t_xi) < 1e-13 and abs(r @ t_eta) < 1e-13
         assert abs(abs(gap) - np.linalg.norm(r)) < 1e-13
         assert abs(np.linalg.norm([nx, ny, nz]) - 1) < 1e-14
+
+
+def test_reused_grid_finds_the_faces_a_fresh_grid_finds_while_the_surface_moves():
+    """build_grid(reuse=True) keeps its grid while every face box stays inside its grown one
+    and rebuilds it when one leaves; at every step the closest face of each query point is the
+    one of a fresh grid, bit for bit."""
+    x0, faces, rng = make_surface(11)
+    nodes = np.unique(faces)
+    reused = make_contact_workspace(len(x0), np.zeros(0, dtype=np.int64), faces)
+    fresh = make_contact_workspace(len(x0), np.zeros(0, dtype=np.int64), faces)
+    drift = rng.normal(size=(len(x0), 3))
+    drift /= np.linalg.norm(drift, axis=1)[:, None]
+    no_slaves = np.zeros(0, dtype=np.int64)
+    steps = 40
+    found = 0
+    for step in range(steps):
+        # every node moves 0.004 (of faces 0.2-2.1 long) per step, each in its own direction
+        x = x0 + 0.004 * step * drift
+        v = np.zeros_like(x)
+        build_grid(x, v, no_slaves, faces, P, 1e-3, reused, reuse=True)
+        build_grid(x, v, no_slaves, faces, P, 1e-3, fresh)
+        assert np.array_equal(reused.face_bb, fresh.face_bb)
+        pts = x[rng.choice(nodes, 30)] + rng.normal(scale=0.05, size=(30, 3))
+        for p in pts:
+            hits = [
+                find_closest_face(
+                    p[0], p[1], p[2], -1, x, faces, w.face_bb, w.face_cap, w.cell_start,
+                    w.cell_items, w.grid, TOL,
+                )  # fmt: skip
+                for w in (reused, fresh)
+            ]
+            assert hits[0] == hits[1]  # face, coordinates, gap, normal: bit for bit
+            found += hits[0][0] >= 0
+    assert found > 300  # most query points are near a face
+    assert fresh.rebins == steps
+    assert 1 < reused.rebins < steps // 4  # rebuilt when boxes left their grown ones, rarely
+    # a jump of a whole face length leaves every box: the next call rebuilds
+    before = reused.rebins
+    build_grid(x + 2.0, np.zeros_like(x), no_slaves, faces, P, 1e-3, reused, reuse=True)
+    assert reused.rebins == before + 1
