@@ -185,3 +185,26 @@ def nodal_areas(nodes: np.ndarray, faces: np.ndarray, n_nodes: int) -> np.ndarra
     x = np.ascontiguousarray(nodes, dtype=np.float64)
     area = _face_areas(x, fa)
     return np.bincount(fa.ravel(), weights=np.repeat(0.25 * area, 4), minlength=n_nodes)
+
+
+def local_faces(faces: np.ndarray, nodes: np.ndarray, n_nodes: int) -> np.ndarray:
+    """``faces`` (nf, 4) with each node id replaced by its position in ``nodes`` (-1 for a node
+    not in it): the input of :func:`subset_nodal_areas`."""
+    fa = _check_faces(faces)
+    pos = np.full(int(n_nodes), -1, dtype=np.int64)
+    pos[np.asarray(nodes, dtype=np.int64)] = np.arange(len(nodes), dtype=np.int64)
+    return pos[fa]
+
+
+@njit(cache=True)
+def subset_nodal_areas(x, faces, local, out):
+    """:func:`nodal_areas` at a subset of the nodes, without a full-size array: ``out[i]`` the
+    tributary area of node ``i`` of the subset (``local = local_faces(faces, subset, n)``).
+    Summed in the order of ``nodal_areas`` (face, then corner): bitwise its values."""
+    out[:] = 0.0
+    for k in range(faces.shape[0]):
+        a = 0.25 * quad_area(x, faces[k, 0], faces[k, 1], faces[k, 2], faces[k, 3])
+        for c in range(4):
+            i = local[k, c]
+            if i >= 0:
+                out[i] += a

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fe_core.contact.surface import nodal_areas
+from fe_core.contact.surface import local_faces, subset_nodal_areas
 from fe_core.solver.state import Assembly, ElementState
 from fe_core.thermal import conduction_step, contact_heat_step
 
@@ -37,6 +37,13 @@ class HeatCoupling:
         self.asm = asm
         self.pending = 0.0
         self.limit = 0.0
+        # per contact link: its slave faces in slave-node numbering and the slaves' areas
+        self.link_faces = []
+        for ip, slave_faces, _hw in asm.thermal.links:
+            slaves = asm.contact_passes[ip].slave_nodes
+            self.link_faces.append(
+                (local_faces(slave_faces, slaves, asm.n_nodes), np.zeros(slaves.shape[0]))
+            )
 
     def step(
         self, x: np.ndarray, st: ElementState, dt: float, final: bool, level_kwargs: dict
@@ -79,9 +86,9 @@ class HeatCoupling:
         th = asm.thermal
         o = th.options
         state = (x, asm.conn, st.temp, st.e_int, asm.elem_mass, asm.elem_mat, asm.materials)
-        for ip, slave_faces, hw in th.links:
+        for (ip, slave_faces, hw), (local, area) in zip(th.links, self.link_faces, strict=True):
             cp = asm.contact_passes[ip]
-            area = nodal_areas(x, slave_faces, asm.n_nodes)[cp.slave_nodes]
+            subset_nodal_areas(x, slave_faces, local, area)
             contact_heat_step(
                 *state,
                 th.conductivity,

@@ -96,3 +96,18 @@ def test_node_to_element_and_nodal_areas(box):
     assert np.allclose(nodal_areas(n1, f1, 8), 0.75)
     with pytest.raises(InputError):
         node_to_element(e1, np.array([8]))
+
+
+def test_subset_nodal_areas_are_bitwise_the_full_ones_at_the_subset():
+    from fe_core.contact.surface import local_faces, subset_nodal_areas
+
+    rng = np.random.default_rng(4)
+    nodes, elems = box_mesh(np.linspace(0, 1, 5), np.linspace(0, 2, 4), np.linspace(0, 1, 3))
+    nodes = nodes + rng.uniform(-0.05, 0.05, nodes.shape)
+    faces, _ = exterior_faces(elems)
+    full = nodal_areas(nodes, faces, len(nodes))
+    on = np.unique(faces)
+    subset = np.sort(rng.choice(on, len(on) // 2, replace=False))  # some face nodes left out
+    out = np.full(len(subset), np.nan)
+    subset_nodal_areas(nodes, faces, local_faces(faces, subset, len(nodes)), out)
+    assert np.array_equal(out, full[subset])
