@@ -176,45 +176,27 @@ def heat_levels(pairs, kel, cap, geo, ptr, adj, window, max_level, g_face, elem_
     return changed
 
 
-def node_elements(conn: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarray]:
-    """Node -> element CSR ``(ptr, elems)``: the elements of node ``i`` are
-    ``elems[ptr[i]:ptr[i + 1]]``."""
-    flat = conn.ravel()
-    ptr = np.zeros(n_nodes + 1, dtype=np.int64)
-    np.cumsum(np.bincount(flat, minlength=n_nodes), out=ptr[1:])
-    elems = (np.argsort(flat, kind="stable") // conn.shape[1]).astype(np.int64)
-    return ptr, elems
-
-
 def level_nodes(
-    conn: np.ndarray,
-    n_nodes: int,
-    chunk_level: np.ndarray,
-    max_level: int,
-    chunk: int,
-    node_elems: tuple[np.ndarray, np.ndarray] | None = None,
+    conn: np.ndarray, n_nodes: int, chunk_level: np.ndarray, max_level: int, chunk: int
 ) -> list[np.ndarray]:
     """Nodes of the elements on each level ``1 .. max_level`` (entry 0 is empty: level 0 uses
-    every node); a node shared by two levels is in both lists. ``node_elems``: the
-    :func:`node_elements` CSR of ``conn`` (made here if not given; a caller reassigning levels
-    often makes it once)."""
-    ptr, elems = node_elements(conn, n_nodes) if node_elems is None else node_elems
-    bits = np.zeros(n_nodes, dtype=np.int64)
-    _node_level_bits(ptr, elems, chunk_level, chunk, bits)
+    every node); a node shared by two levels is in both lists."""
+    mark = np.zeros((max_level + 1, n_nodes), dtype=np.bool_)
+    _mark_level_nodes(conn, chunk_level, chunk, mark)
     return [np.zeros(0, dtype=np.int64)] + [
-        np.flatnonzero(bits & (1 << k)).astype(np.int64) for k in range(1, max_level + 1)
+        np.flatnonzero(mark[k]).astype(np.int64) for k in range(1, max_level + 1)
     ]
 
 
-@njit(cache=True, parallel=True)
-def _node_level_bits(ptr, elems, chunk_level, chunk, bits):
-    """Bit ``k`` of ``bits[i]`` set when an element of node ``i`` is on level ``k`` (per node:
-    no two threads write one entry)."""
-    for i in prange(bits.shape[0]):
-        b = 0
-        for p in range(ptr[i], ptr[i + 1]):
-            b |= 1 << chunk_level[elems[p] // chunk]
-        bits[i] = b
+@njit(cache=True)
+def _mark_level_nodes(conn, chunk_level, chunk, mark):
+    ne = conn.shape[0]
+    for c in range(chunk_level.shape[0]):
+        k = chunk_level[c]
+        if k > 0:
+            for e in range(c * chunk, min(ne, (c + 1) * chunk)):
+                for a in range(8):
+                    mark[k, conn[e, a]] = True
 
 
 @njit(cache=True, parallel=True)
@@ -273,7 +255,6 @@ class LevelSchedule:
         self.x_start = [x.copy() for _ in range(levels)]
         self.t_start = np.zeros(levels)
         self.nodes: list[np.ndarray] = []
-        self.node_elems = node_elements(asm.conn, n) if levels else None
         if levels:
             self.v_window = np.zeros((n, 3))
             self.f_level = np.zeros((n, 3))  # zero outside the level pass that fills it
@@ -315,9 +296,7 @@ class LevelSchedule:
                 )
                 for k in range(self.levels + 1)
             ]
-            self.nodes = level_nodes(
-                asm.conn, asm.n_nodes, self.chunk_level, self.levels, CHUNK, self.node_elems
-            )
+            self.nodes = level_nodes(asm.conn, asm.n_nodes, self.chunk_level, self.levels, CHUNK)
             # every window starts here: the window start of a node new to a level is where it
             # is now (with the nodes unchanged, slow_forces has just set every start to x: all
             # windows ended with this cycle)
