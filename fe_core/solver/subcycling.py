@@ -200,12 +200,16 @@ def _mark_level_nodes(conn, chunk_level, chunk, mark):
 
 
 @njit(cache=True, parallel=True)
-def window_velocity(x, x_start, inv_window, nodes, out):
-    """Mean velocity over a window ``(x - x_start) / W`` (m/s) of ``nodes``, into ``out``."""
+def window_velocity_restart(x, x_start, inv_window, nodes, out):
+    """Mean velocity over a window ``(x - x_start) / W`` (m/s) of ``nodes``, into ``out``; then
+    the next window's start ``x_start = x`` there, in the same pass (``x`` does not change
+    between the two within a cycle)."""
     for p in prange(nodes.shape[0]):
         i = nodes[p]
         for k in range(3):
-            out[i, k] = (x[i, k] - x_start[i, k]) * inv_window
+            xk = x[i, k]
+            out[i, k] = (xk - x_start[i, k]) * inv_window
+            x_start[i, k] = xk
 
 
 @njit(cache=True, parallel=True)
@@ -325,10 +329,12 @@ class LevelSchedule:
             win = t_new - self.t_start[k - 1]
             nodes = self.nodes[k]
             if self.phases[k][2]:
-                window_velocity(x, self.x_start[k - 1], 1.0 / win, nodes, self.v_window)
+                # the window's velocity, and the next window starts here
+                window_velocity_restart(x, self.x_start[k - 1], 1.0 / win, nodes, self.v_window)
                 element_forces(win, self.v_window, k, self.f_level)
                 add_scaled(f, self.f_level, win / dt, nodes)
-            copy_rows(self.x_start[k - 1], x, nodes)
+            else:
+                copy_rows(self.x_start[k - 1], x, nodes)
             self.t_start[k - 1] = t_new
 
     def heat_windows(self, cycle: int, dt: float, t_new: float, final: bool) -> None:

@@ -18,7 +18,7 @@ from fe_core.solver.subcycling import (
     heat_levels,
     level_nodes,
     level_phases,
-    window_velocity,
+    window_velocity_restart,
 )
 from fe_core.solver.topology import element_block_phases
 from tests.fe.helpers import grid
@@ -69,9 +69,13 @@ def test_window_kernels_touch_only_the_level_nodes():
     x0, x1 = rng.normal(size=(2, 7, 3))
     nodes = np.array([1, 4, 5], dtype=np.int64)
     v = np.full((7, 3), 9.0)
-    window_velocity(x1, x0, 4.0, nodes, v)
+    start = x0.copy()
+    window_velocity_restart(x1, start, 4.0, nodes, v)
     assert v[nodes] == pytest.approx(4.0 * (x1 - x0)[nodes], rel=1e-15)
     assert (np.delete(v, nodes, axis=0) == 9.0).all()
+    # the next window starts at x1 on the nodes, the others keep theirs
+    assert (start[nodes] == x1[nodes]).all()
+    assert (np.delete(start, nodes, axis=0) == np.delete(x0, nodes, axis=0)).all()
     f = np.ones((7, 3))
     g = x1.copy()
     add_scaled(f, g, 4.0, nodes)
