@@ -188,6 +188,25 @@ def level_nodes(
     ]
 
 
+def nodes_on_level(
+    conn: np.ndarray, n_nodes: int, chunk_level: np.ndarray, level: int, chunk: int
+) -> np.ndarray:
+    """The entry ``level`` of :func:`level_nodes` alone (sorted node ids)."""
+    mark = np.zeros(n_nodes, dtype=np.bool_)
+    _mark_one_level(conn, chunk_level, level, chunk, mark)
+    return np.flatnonzero(mark).astype(np.int64)
+
+
+@njit(cache=True)
+def _mark_one_level(conn, chunk_level, level, chunk, mark):
+    ne = conn.shape[0]
+    for c in range(chunk_level.shape[0]):
+        if chunk_level[c] == level:
+            for e in range(c * chunk, min(ne, (c + 1) * chunk)):
+                for a in range(8):
+                    mark[conn[e, a]] = True
+
+
 @njit(cache=True)
 def _mark_level_nodes(conn, chunk_level, chunk, mark):
     ne = conn.shape[0]
@@ -292,8 +311,22 @@ class LevelSchedule:
         previous = self.chunk_level.copy()
         chunk_levels(dt_elem, limit, self.levels, CHUNK, self.chunk_level)
         # the phases and level nodes follow from the chunk levels alone (unchanged in about
-        # half of the assignments of an impact)
-        if not self.nodes or not np.array_equal(previous, self.chunk_level):
+        # half of the assignments of an impact, and most levels keep their chunks in the others)
+        if self.nodes and not np.array_equal(previous, self.chunk_level):
+            for k in range(self.levels + 1):
+                if np.array_equal(previous == k, self.chunk_level == k):
+                    continue
+                self.phases[k] = level_phases(
+                    self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK
+                )
+                if k:
+                    self.nodes[k] = nodes_on_level(
+                        asm.conn, asm.n_nodes, self.chunk_level, k, CHUNK
+                    )
+                    # a node new to the level starts its window here (the others' starts are
+                    # x already: every window ended with this cycle)
+                    copy_rows(self.x_start[k - 1], x, self.nodes[k])
+        elif not self.nodes:
             self.phases = [
                 level_phases(
                     self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK

@@ -18,6 +18,7 @@ from fe_core.solver.subcycling import (
     heat_levels,
     level_nodes,
     level_phases,
+    nodes_on_level,
     window_velocity_restart,
 )
 from fe_core.solver.topology import element_block_phases
@@ -98,6 +99,7 @@ def test_level_nodes_are_the_nodes_of_each_levels_elements():
     elem_level = levels[np.arange(conn.shape[0]) // CHUNK]
     for k in (1, 2):
         assert set(out[k].tolist()) == set(conn[elem_level == k].ravel().tolist())
+        assert np.array_equal(nodes_on_level(conn, nodes.shape[0], levels, k, CHUNK), out[k])
 
 
 def test_heat_levels_follow_each_elements_heat_stability_limit():
