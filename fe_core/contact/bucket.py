@@ -117,8 +117,7 @@ def build_face_grid(
         Number of entries, or ``-needed`` when ``cell_items`` is too small (nothing is usable
         then; grow the arrays and call again).
     """
-    if faces.shape[0]:
-        _face_boxes(x, faces, capture, inside_tol, delta_abs, face_bb, face_cap, face_len)
+    face_boxes(x, faces, capture, inside_tol, delta_abs, face_bb, face_cap, face_len)
     return bin_boxes(face_bb, cell_start, cell_items, grid)
 
 
