@@ -52,18 +52,19 @@ class HeatCoupling:
         cycle's contact state); ``final``: conduct what is pending now (the run ends with this
         step; ``dt = 0`` conducts only that). ``level_kwargs`` are the subcycling face levels
         (``LevelSchedule.conduction_kwargs``). Raises ``fe_core.errors.SimulationFailed``."""
-        asm = self.asm
-        th = asm.thermal
+        th = self.asm.thermal
         o = th.options
         self.pending += dt
         due = (
             final or o.interval_fraction == 0.0 or self.pending >= o.interval_fraction * self.limit
         )
-        # the heat state both steps read and update
-        state = (x, asm.conn, st.temp, st.e_int, asm.elem_mass, asm.elem_mat, asm.materials)
         if due and self.pending > 0.0:
             stats = conduction_step(
-                *state, self.pending, th.workspace, **o.conduction_kwargs(), **level_kwargs
+                *self._state(x, st),
+                self.pending,
+                th.workspace,
+                **o.conduction_kwargs(),
+                **level_kwargs,
             )
             self.limit = stats.dt_limit
             self.pending = 0.0
@@ -76,16 +77,21 @@ class HeatCoupling:
         (``LevelSchedule.open_heat``: their weights relative to ``dt``), no contact exchange
         (it ran with the step)."""
         th = self.asm.thermal
-        state = (x, self.asm.conn, st.temp, st.e_int, self.asm.elem_mass, self.asm.elem_mat,
-                 self.asm.materials)  # fmt: skip
-        conduction_step(*state, dt, th.workspace, **th.options.conduction_kwargs(), **level_kwargs)
+        conduction_step(
+            *self._state(x, st), dt, th.workspace, **th.options.conduction_kwargs(), **level_kwargs
+        )
+
+    def _state(self, x: np.ndarray, st: ElementState) -> tuple:
+        """The heat state the conduction and the contact exchange read and update."""
+        asm = self.asm
+        return (x, asm.conn, st.temp, st.e_int, asm.elem_mass, asm.elem_mat, asm.materials)
 
     def _contact_exchange(self, x: np.ndarray, st: ElementState, dt: float) -> None:
         """The contact heat exchange of the step ``dt``."""
         asm = self.asm
         th = asm.thermal
         o = th.options
-        state = (x, asm.conn, st.temp, st.e_int, asm.elem_mass, asm.elem_mat, asm.materials)
+        state = self._state(x, st)
         for (ip, slave_faces, hw), (local, area) in zip(th.links, self.link_faces, strict=True):
             cp = asm.contact_passes[ip]
             subset_nodal_areas(x, slave_faces, local, area)
