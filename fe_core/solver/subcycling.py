@@ -181,41 +181,29 @@ def level_nodes(
 ) -> list[np.ndarray]:
     """Nodes of the elements on each level ``1 .. max_level`` (entry 0 is empty: level 0 uses
     every node); a node shared by two levels is in both lists."""
-    mark = np.zeros((max_level + 1, n_nodes), dtype=np.bool_)
-    _mark_level_nodes(conn, chunk_level, chunk, mark)
     return [np.zeros(0, dtype=np.int64)] + [
-        np.flatnonzero(mark[k]).astype(np.int64) for k in range(1, max_level + 1)
+        nodes_on_level(conn, n_nodes, chunk_level, k, chunk) for k in range(1, max_level + 1)
     ]
 
 
 def nodes_on_level(
     conn: np.ndarray, n_nodes: int, chunk_level: np.ndarray, level: int, chunk: int
 ) -> np.ndarray:
-    """The entry ``level`` of :func:`level_nodes` alone (sorted node ids)."""
+    """The nodes (sorted ids) of the elements on ``level``: entry ``level`` of
+    :func:`level_nodes`."""
     mark = np.zeros(n_nodes, dtype=np.bool_)
-    _mark_one_level(conn, chunk_level, level, chunk, mark)
+    _mark_level_nodes(conn, chunk_level, level, chunk, mark)
     return np.flatnonzero(mark).astype(np.int64)
 
 
 @njit(cache=True)
-def _mark_one_level(conn, chunk_level, level, chunk, mark):
+def _mark_level_nodes(conn, chunk_level, level, chunk, mark):
     ne = conn.shape[0]
     for c in range(chunk_level.shape[0]):
         if chunk_level[c] == level:
             for e in range(c * chunk, min(ne, (c + 1) * chunk)):
                 for a in range(8):
                     mark[conn[e, a]] = True
-
-
-@njit(cache=True)
-def _mark_level_nodes(conn, chunk_level, chunk, mark):
-    ne = conn.shape[0]
-    for c in range(chunk_level.shape[0]):
-        k = chunk_level[c]
-        if k > 0:
-            for e in range(c * chunk, min(ne, (c + 1) * chunk)):
-                for a in range(8):
-                    mark[k, conn[e, a]] = True
 
 
 @njit(cache=True, parallel=True)
@@ -272,12 +260,16 @@ class LevelSchedule:
         self.window = 1 << levels
         self.asm = asm
         self.chunk_level = np.zeros(-(-ne // CHUNK), dtype=np.int64)
-        # per level: (phase_ptr, phase_blocks, elements on the level)
-        self.phases = [(asm.phase_ptr, asm.phase_blocks, ne)]
-        # levels 1..K (index k - 1): window start positions and times, nodes of their elements
+        # per level: (phase_ptr, phase_blocks, elements on the level), and the nodes of its
+        # elements (level 0: every node, an empty list); every chunk on level 0 until assign
+        self.phases = [(asm.phase_ptr, asm.phase_blocks, ne)] + [
+            (np.zeros(len(asm.phase_ptr), dtype=np.int64), np.zeros(0, dtype=np.int64), 0)
+        ] * levels
+        self.nodes = [np.zeros(0, dtype=np.int64)] * (levels + 1)
+        self.assigned = False
+        # levels 1..K (index k - 1): window start positions and times
         self.x_start = [x.copy() for _ in range(levels)]
         self.t_start = np.zeros(levels)
-        self.nodes: list[np.ndarray] = []
         if levels:
             self.v_window = np.zeros((n, 3))
             self.f_level = np.zeros((n, 3))  # zero outside the level pass that fills it
@@ -308,36 +300,21 @@ class LevelSchedule:
         levels are assigned only where all heat windows meet (``cycle`` a multiple of
         ``2^heat_max``): a face changing level inside its window would lose or repeat heat."""
         asm = self.asm
+        first, self.assigned = not self.assigned, True
         previous = self.chunk_level.copy()
         chunk_levels(dt_elem, limit, self.levels, CHUNK, self.chunk_level)
-        # the phases and level nodes follow from the chunk levels alone (unchanged in about
-        # half of the assignments of an impact, and most levels keep their chunks in the others)
-        if self.nodes and not np.array_equal(previous, self.chunk_level):
-            for k in range(self.levels + 1):
-                if np.array_equal(previous == k, self.chunk_level == k):
-                    continue
-                self.phases[k] = level_phases(
-                    self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK
-                )
-                if k:
-                    self.nodes[k] = nodes_on_level(
-                        asm.conn, asm.n_nodes, self.chunk_level, k, CHUNK
-                    )
-                    # a node new to the level starts its window here (the others' starts are
-                    # x already: every window ended with this cycle)
-                    copy_rows(self.x_start[k - 1], x, self.nodes[k])
-        elif not self.nodes:
-            self.phases = [
-                level_phases(
-                    self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK
-                )
-                for k in range(self.levels + 1)
-            ]
-            self.nodes = level_nodes(asm.conn, asm.n_nodes, self.chunk_level, self.levels, CHUNK)
-            # every window starts here: the window start of a node new to a level is where it
-            # is now (with the nodes unchanged, slow_forces has just set every start to x: all
-            # windows ended with this cycle)
-            for k in range(1, self.levels + 1):
+        # the phases and nodes of a level follow from its chunks alone (no level changes in
+        # about half of the assignments of an impact, most keep their chunks in the others)
+        for k in range(self.levels + 1):
+            if not first and np.array_equal(previous == k, self.chunk_level == k):
+                continue
+            self.phases[k] = level_phases(
+                self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK
+            )
+            if k:
+                self.nodes[k] = nodes_on_level(asm.conn, asm.n_nodes, self.chunk_level, k, CHUNK)
+                # a node new to the level starts its window here (the others' starts are x
+                # already: every window ended with this cycle)
                 copy_rows(self.x_start[k - 1], x, self.nodes[k])
         if self.face_level is not None and cycle % (1 << self.heat_max) == 0:
             ws = asm.thermal.workspace
