@@ -210,6 +210,16 @@ def reduced_mass(tied_mass: np.ndarray, slaves) -> np.ndarray:
     return out
 
 
+def system_masses(mass: np.ndarray, ties) -> tuple[np.ndarray, np.ndarray]:
+    """``(tied, reduced)``: the masses of the accelerations (:func:`tie_masses`) and of the
+    energies and momenta (:func:`reduced_mass`) for ``ties = (slaves, masters, weights)``; both
+    ``mass`` itself without ties (None)."""
+    if ties is None:
+        return mass, mass
+    tied = tie_masses(mass, *ties)
+    return tied, reduced_mass(tied, ties[0])
+
+
 @njit(cache=True)
 def tie_gather(f, slaves, masters, weights):
     """``f_k += N_k f_s`` for the masters of every slave, then ``f_s = 0`` (in place)."""

@@ -21,13 +21,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from fe_core.contact.tie import (
-    reduced_mass,
-    tie_gather,
-    tie_kick_drift,
-    tie_masses,
-    tie_scatter,
-)
+from fe_core.contact.tie import system_masses, tie_gather, tie_scatter
 from fe_core.element.hex8_update import (
     N_OPT,
     OPT_HG_PLASTIC,
@@ -46,11 +40,10 @@ from fe_core.solver.mass_scaling import (
 )
 from fe_core.solver.model import Model
 from fe_core.solver.nodal import (
+    close_step,
     first_inverted_element,
-    half_kick,
     half_kick_drift,
     heat_to_temperature,
-    kick_drift,
     kinetic_energy,
 )
 from fe_core.solver.results import RunResult, element_fields, history_frame
@@ -104,6 +97,7 @@ class _Engine:
         # with tied regions, a = f / m uses the masses with the slaves spread over their masters,
         # and energies and momenta those of the reduced system (fe_core.contact.tie)
         self.tied = asm.tie_slaves is not None
+        self.ties = (asm.tie_slaves, asm.tie_masters, asm.tie_weights) if self.tied else None
         self.dyn_mass = asm.tied_mass if self.tied else asm.mass
         self.inv_mass = 1.0 / self.dyn_mass
         self.ke_mass = asm.dyn_mass if self.tied else asm.mass
@@ -118,7 +112,7 @@ class _Engine:
         # nodes the fused kick-drift leaves to tie_kick_drift
         self.kick_skip = np.zeros(n, dtype=np.uint8)
         if self.tied:
-            tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
+            tie_scatter(self.a, self.v, *self.ties)
             self.kick_skip[asm.tie_slaves] = 1
         self.st = ElementState.initial(asm.vol0, asm.temp0)
         self.dt_elem = np.zeros(ne)
@@ -312,12 +306,7 @@ class _Engine:
         if dm <= 0.0:
             return
         mass = asm.mass + self.ms_added
-        if self.tied:
-            dyn = tie_masses(mass, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
-            ke = reduced_mass(dyn, asm.tie_slaves)
-        else:
-            dyn = mass
-            ke = mass
+        dyn, ke = system_masses(mass, self.ties)
         self.ms_loss += momentum_preserving_update(self.v, self.dyn_mass, dyn, self.ke_mass)
         self.dyn_mass = dyn
         self.inv_mass = 1.0 / dyn
@@ -493,7 +482,6 @@ class _Engine:
             while self.t < o.end_time or self.cycle % w:
                 if not drifted:
                     half_kick_drift(self.x, self.v, self.a, self.asm.vmask, dt)
-                drifted = False
                 self._element_forces(dt, self.v)
                 if w > 1:
                     self.sched.slow_forces(
@@ -520,7 +508,7 @@ class _Engine:
                     self.sched.heat_windows(self.cycle, dt, self.t + dt, final)
                     self._conduct(dt, final=final)
                 if self.tied:
-                    tie_gather(self.f, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
+                    tie_gather(self.f, *self.ties)
                 self.t += dt
                 self.cycle += 1
                 # The last step may end past end_time by less than one step (with subcycling, by
@@ -541,25 +529,17 @@ class _Engine:
                 else:
                     dt_next = dt
                 record = self.cycle % hist_every == 0 or last
-                if not (record or dt_next < 1e-6 * dt0 or self.cycle >= o.max_cycles):
-                    # no history, no guard, not the end: this cycle's closing half kick and the
-                    # next one's half kick and drift in one sweep of the nodes (bitwise the same)
-                    if self.tied:
-                        tie_kick_drift(
-                            self.x, self.v, self.f, self.inv_mass, asm.vmask, dt,
-                            dt_next, asm.tie_slaves, asm.tie_masters, asm.tie_weights,
-                        )  # fmt: skip
-                    kick_drift(
-                        self.x, self.v, self.f, self.inv_mass, asm.vmask, dt, dt_next,
-                        self.kick_skip,
-                    )  # fmt: skip
+                # no history, no guard, not the end: this cycle's closing half kick and the next
+                # one's half kick and drift in one sweep of the nodes (bitwise the same)
+                drifted = not (record or dt_next < 1e-6 * dt0 or self.cycle >= o.max_cycles)
+                close_step(
+                    self.x, self.v, self.a, self.f, self.inv_mass, asm.vmask, dt, dt_next,
+                    drifted, self.kick_skip, self.ties,
+                )  # fmt: skip
+                if drifted:
                     self.f_clean = True
-                    drifted = True
                     dt = dt_next
                     continue
-                half_kick(self.v, self.a, self.f, self.inv_mass, asm.vmask, dt)
-                if self.tied:
-                    tie_scatter(self.a, self.v, asm.tie_slaves, asm.tie_masters, asm.tie_weights)
                 if record:
                     rec = self._record(dt, dt_next)
                     self._check(rec, self.cycle % jac_every == 0 or last)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from fe_core.contact.tie import tie_kick_drift, tie_scatter
 from fe_core.element.hex8_kinematics import min_scaled_corner_jacobian
 from fe_core.materials.tables import specific_heat
 
@@ -58,6 +59,21 @@ def kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, skip):
             v[i, k] = vk
             x[i, k] += dt_next * vk
             f[i, k] = 0.0
+
+
+def close_step(x, v, a, f, inv_mass, vmask, dt, dt_next, fuse, skip, ties) -> None:
+    """End of a cycle of step ``dt``: :func:`half_kick` and the tie slaves' acceleration and
+    velocity (``ties = (slaves, masters, weights)`` or None); with ``fuse`` the next cycle's half
+    kick of ``dt_next`` and drift too, in one sweep (:func:`kick_drift`, ``skip`` the slaves),
+    leaving ``f`` zero and ``a`` unset."""
+    if fuse:
+        if ties is not None:
+            tie_kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, *ties)
+        kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, skip)
+        return
+    half_kick(v, a, f, inv_mass, vmask, dt)
+    if ties is not None:
+        tie_scatter(a, v, *ties)
 
 
 @njit(cache=True)

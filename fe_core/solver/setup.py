@@ -164,7 +164,7 @@ def model_node_offset(model: Model, ib: int) -> int:
 
 def _ties(model: Model, x0: np.ndarray, n_off: list[int], mass: np.ndarray, tol: float):
     """Global slave ids, master ids and weights of every body's tie, and the tied masses."""
-    from fe_core.contact.tie import reduced_mass, tie_masses, tie_weights
+    from fe_core.contact.tie import system_masses, tie_weights
 
     sl, ms, ws = [], [], []
     for ib, body in enumerate(model.bodies):
@@ -180,8 +180,7 @@ def _ties(model: Model, x0: np.ndarray, n_off: list[int], mass: np.ndarray, tol:
     slaves = np.ascontiguousarray(np.concatenate(sl))
     masters = np.ascontiguousarray(np.concatenate(ms))
     weights = np.ascontiguousarray(np.concatenate(ws))
-    tied = tie_masses(mass, slaves, masters, weights)
-    return slaves, masters, weights, (tied, reduced_mass(tied, slaves))
+    return slaves, masters, weights, system_masses(mass, (slaves, masters, weights))
 
 
 def _surfaces(
