@@ -23,12 +23,15 @@ Implementation (why it looks like this: the element pass is the cost of the code
 - Elements are processed in chunks of ``CHUNK``: a chunk is gathered into a scratch array
   ``w[row, j]`` (``hex8_chunk``: one column per element, one row per quantity) and every formula
   is a loop over the columns, so that LLVM vectorises it across elements (AVX2: four elements
-  per instruction). The scratch has a compile-time shape and is allocated once per block of
-  chunks; the blocks are the parallel loop.
+  per instruction). The scratch has a compile-time shape and is allocated once per thread and
+  phase.
 - Each element adds its nodal forces straight into the nodal force array. Blocks of
   ``BLOCK_ELEMENTS`` consecutive elements are coloured so that no two blocks of one colour share
   a node (``fe_core.solver.topology.element_block_phases``); the colours are run one after the
-  other (phases) and the blocks of a phase in parallel, so no two threads add into one node. This
+  other (phases) and the blocks of a phase in parallel, so no two threads add into one node.
+  Each thread takes a list of a phase's blocks balanced by their work
+  (``fe_core.solver.topology.thread_slots``: a subcycling level updates a few chunks of some
+  blocks and all of others, and numba's static schedule split such a phase unevenly). This
   replaced a per-element-corner force array and a separate nodal gather, which moved 21 MB per
   100k elements and cycle; the sum at each node is taken in a fixed order (phase, then element),
   the same for any number of threads.
@@ -108,8 +111,8 @@ def element_pass(
     x, v, conn, dt, opts, do_damage,
     elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n,
     s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc, l_char,
-    e_hg, e_visc, e_plastic, blk_elem, phase_ptr, phase_blocks, chunk_level, level, clear_f, f,
-    dt_elem,
+    e_hg, e_visc, e_plastic, blk_elem, phase_ptr, phase_blocks, n_slots, chunk_level, level,
+    clear_f, f, dt_elem,
 ):
     """Update every element from t_n to t_{n+1} and compute its nodal forces.
 
@@ -150,9 +153,12 @@ def element_pass(
     blk_elem : (nb + 1,) int64
         Element ranges of the blocks: block b is ``[blk_elem[b], blk_elem[b + 1])``, each a
         multiple of ``CHUNK`` long except the last.
-    phase_ptr : (n_phases + 1,) int64, phase_blocks : (nb,) int64
-        The blocks of phase k are ``phase_blocks[phase_ptr[k]:phase_ptr[k + 1]]``; blocks of one
-        phase share no node (``fe_core.solver.topology.element_block_phases``).
+    phase_ptr : (n_phases * n_slots + 1,) int64, phase_blocks : (nb,) int64, n_slots : int
+        The blocks of slot t of phase k are ``phase_blocks[phase_ptr[k * n_slots + t]:phase_ptr[
+        k * n_slots + t + 1]]``; blocks of one phase share no node
+        (``fe_core.solver.topology.element_block_phases``), and the slots of a phase run in
+        parallel, one per thread (``topology.thread_slots``). With ``n_slots = 1`` this is the
+        layout of ``element_block_phases`` itself (the phase then runs on one thread).
     chunk_level : (ceil(ne / CHUNK),) int64, level : int
         Only the chunks (``CHUNK`` consecutive elements) with ``chunk_level == level`` are
         updated, over ``dt`` (element subcycling, ``fe_core.solver.subcycling``: each level has
@@ -174,68 +180,73 @@ def element_pass(
     hg_on = c_stiff > 0.0 or c_visc > 0.0
     if clear_f:
         f[:] = 0.0
-    for ph in range(phase_ptr.shape[0] - 1):
-        for ib in prange(phase_ptr[ph], phase_ptr[ph + 1]):
-            blk = phase_blocks[ib]
-            _block(blk_elem[blk], blk_elem[blk + 1], chunk_level, level, x, v, conn, dt, do_damage,
-                   q1, q2, c_stiff, c_visc, hg_plastic, hg_on, elem_mat, elem_mass, params, tab_t,
-                   tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol,
-                   eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc, l_char, e_hg, e_visc,
-                   e_plastic, f, dt_elem)
+    for ph in range((phase_ptr.shape[0] - 1) // n_slots):
+        for t in prange(n_slots):
+            k = ph * n_slots + t
+            if phase_ptr[k + 1] > phase_ptr[k]:
+                _slot(phase_blocks, phase_ptr[k], phase_ptr[k + 1], blk_elem, chunk_level, level,
+                      x, v, conn, dt, do_damage, q1, q2, c_stiff, c_visc, hg_plastic, hg_on,
+                      elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo,
+                      dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg,
+                      hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _block(eb0, eb1, chunk_level, level, x, v, conn, dt, do_damage, q1, q2, c_stiff, c_visc,
-           hg_plastic, hg_on, elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta,
-           dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg,
-           hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem):
-    """The chunks of the elements ``[eb0, eb1)`` at ``level``, their forces added into ``f``.
+def _slot(blocks, i0, i1, blk_elem, chunk_level, level, x, v, conn, dt, do_damage, q1, q2,
+          c_stiff, c_visc, hg_plastic, hg_on, elem_mat, elem_mass, params, tab_t, tab_v, tab_n,
+          dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp,
+          omega, dmg, hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem):
+    """The chunks at ``level`` of the blocks ``blocks[i0:i1]``, their forces added into ``f``.
 
     A called function, not inlined into the parallel loop (numba 0.68's inliner rejects the call
     there: "Calling a closure with *args is unsupported"); its array arguments are
-    reference-counted once per block of ``BLOCK_ELEMENTS`` elements, well under 1 ns per
-    element."""
+    reference-counted once per slot (a thread's share of a phase), and its scratch allocated
+    once per slot."""
     w = np.zeros((N_ROWS, CHUNK))
-    for e0 in range(eb0, eb1, CHUNK):
-        if chunk_level[e0 // CHUNK] != level:
-            continue
-        nc = min(CHUNK, eb1 - e0)
-        tables = _gather(w, e0, nc, hg_on, x, v, conn, elem_mat, elem_mass, params, s, p,
-                         e_int, vol, eps_p, temp, dmg, hg_q, hg_f, q_visc)
-        if tables:
-            chunk_tables(w, e0, nc, elem_mat, params, tab_t, tab_v, tab_n)
-        chunk_kinematics(w, dt)
-        if hg_on:
-            chunk_v23(w)
-            chunk_v23_fix(w, nc)
-        # constitutive update, one material at a time (the padding columns of the last chunk
-        # repeat its last element); a chunk of one material, the usual case, has constant
-        # loop bounds (which the vectoriser needs to tell the scratch rows apart)
-        m = elem_mat[e0]
-        j1 = 1
-        while j1 < nc and elem_mat[e0 + j1] == m:
-            j1 += 1
-        if j1 == nc:
-            chunk_constitutive(w, 0, CHUNK, nc, dt, _material(params, m))
-        else:
-            j0 = 0
-            while j0 < nc:
-                m = elem_mat[e0 + j0]
-                j1 = j0 + 1
-                while j1 < nc and elem_mat[e0 + j1] == m:
-                    j1 += 1
-                chunk_constitutive(w, j0, CHUNK if j1 == nc else j1, j1, dt,
-                                   _material(params, m))
-                j0 = j1
-        if do_damage:
-            chunk_damage(w, e0, nc, dt, elem_mat, params, dmg_theta, dmg_eps_lo, dmg_eps_hi,
-                         dmg_n, omega, dmg)
-        chunk_viscosity_dt(w, q1, q2)
-        if hg_on:
-            chunk_hourglass(w, dt, c_stiff, c_visc, hg_plastic)
-        chunk_nodal_forces(w, hg_on)
-        _scatter(w, e0, nc, dt, hg_on, conn, s, p, e_int, vol, eps_p, epsdot_p, temp, hg_q,
-                 hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem)
+    for ib in range(i0, i1):
+        blk = blocks[ib]
+        eb0 = blk_elem[blk]
+        eb1 = blk_elem[blk + 1]
+        for e0 in range(eb0, eb1, CHUNK):
+            if chunk_level[e0 // CHUNK] != level:
+                continue
+            nc = min(CHUNK, eb1 - e0)
+            tables = _gather(w, e0, nc, hg_on, x, v, conn, elem_mat, elem_mass, params, s, p,
+                             e_int, vol, eps_p, temp, dmg, hg_q, hg_f, q_visc)
+            if tables:
+                chunk_tables(w, e0, nc, elem_mat, params, tab_t, tab_v, tab_n)
+            chunk_kinematics(w, dt)
+            if hg_on:
+                chunk_v23(w)
+                chunk_v23_fix(w, nc)
+            # constitutive update, one material at a time (the padding columns of the last chunk
+            # repeat its last element); a chunk of one material, the usual case, has constant
+            # loop bounds (which the vectoriser needs to tell the scratch rows apart)
+            m = elem_mat[e0]
+            j1 = 1
+            while j1 < nc and elem_mat[e0 + j1] == m:
+                j1 += 1
+            if j1 == nc:
+                chunk_constitutive(w, 0, CHUNK, nc, dt, _material(params, m))
+            else:
+                j0 = 0
+                while j0 < nc:
+                    m = elem_mat[e0 + j0]
+                    j1 = j0 + 1
+                    while j1 < nc and elem_mat[e0 + j1] == m:
+                        j1 += 1
+                    chunk_constitutive(w, j0, CHUNK if j1 == nc else j1, j1, dt,
+                                       _material(params, m))
+                    j0 = j1
+            if do_damage:
+                chunk_damage(w, e0, nc, dt, elem_mat, params, dmg_theta, dmg_eps_lo, dmg_eps_hi,
+                             dmg_n, omega, dmg)
+            chunk_viscosity_dt(w, q1, q2)
+            if hg_on:
+                chunk_hourglass(w, dt, c_stiff, c_visc, hg_plastic)
+            chunk_nodal_forces(w, hg_on)
+            _scatter(w, e0, nc, dt, hg_on, conn, s, p, e_int, vol, eps_p, epsdot_p, temp, hg_q,
+                     hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem)
 
 
 @njit(cache=True, inline="always")

@@ -145,7 +145,7 @@ class _Engine:
         """Element pass of the chunks on ``level`` over ``dt``, forces into ``f`` (default
         ``self.f``)."""
         asm, st, mat = self.asm, self.st, self.asm.materials
-        phase_ptr, phase_blocks, n_elems = self.sched.phases[level]
+        phase_ptr, phase_blocks, n_elems, n_slots = self.sched.phases[level]
         self.elem_updates += n_elems
         clear_f = f is None and not self.f_clean
         if f is None:
@@ -187,6 +187,7 @@ class _Engine:
             asm.blk_elem,
             phase_ptr,
             phase_blocks,
+            n_slots,
             self.sched.chunk_level,
             level,
             clear_f,

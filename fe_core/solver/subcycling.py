@@ -30,10 +30,12 @@ The engine (``fe_core.solver.explicit``) drives it; docs/design.md, "Time integr
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba import njit, prange
 
 from fe_core.element.hex8_chunk import CHUNK
+from fe_core.solver.topology import thread_slots
 from fe_core.thermal.conduction import level_order
 
 
@@ -80,25 +82,30 @@ def level_phases(
     phase_ptr: np.ndarray,
     phase_blocks: np.ndarray,
     chunk: int,
-) -> tuple[np.ndarray, np.ndarray, int]:
-    """The element pass's phases restricted to the blocks holding a chunk of ``level``.
+    n_slots: int = 1,
+) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """The element pass's phases restricted to the blocks holding a chunk of ``level``, each
+    split among ``n_slots`` threads by its chunks on the level.
 
-    Returns ``(phase_ptr, phase_blocks, n_elements)`` in the layout of
-    ``fe_core.solver.topology.element_block_phases`` (a subset of a phase is still node-disjoint)
-    and the number of elements on the level.
+    Returns ``(slot_ptr, slot_blocks, n_elements, n_slots)``: the layout of
+    ``fe_core.solver.topology.thread_slots`` (a subset of a phase is still node-disjoint), the
+    number of elements on the level and ``n_slots``.
     """
     on = chunk_level == level
     csum = np.concatenate(([0], np.cumsum(on)))
     first = blk_elem[:-1] // chunk
     last = -(-blk_elem[1:] // chunk)
-    has = csum[last] > csum[first]
-    keep = has[phase_blocks]
+    work = csum[last] - csum[first]
+    keep = work[phase_blocks] > 0
     phase_of = np.repeat(np.arange(phase_ptr.shape[0] - 1), np.diff(phase_ptr))
     kept = phase_of[keep]
     ptr = np.searchsorted(kept, np.arange(phase_ptr.shape[0])).astype(np.int64)
     ne = int(blk_elem[-1])
     n_elems = int(csum[-1]) * chunk - (chunk * on.size - ne if on[-1] else 0)
-    return ptr, phase_blocks[keep].astype(np.int64), n_elems
+    slot_ptr, slot_blocks = thread_slots(
+        ptr, phase_blocks[keep].astype(np.int64), work.astype(np.int64), n_slots
+    )
+    return slot_ptr, slot_blocks, n_elems, n_slots
 
 
 #: heat conduction's levels reach this many above the mechanical ones (``K``): the heat limit
@@ -260,11 +267,15 @@ class LevelSchedule:
         self.window = 1 << levels
         self.asm = asm
         self.chunk_level = np.zeros(-(-ne // CHUNK), dtype=np.int64)
-        # per level: (phase_ptr, phase_blocks, elements on the level), and the nodes of its
-        # elements (level 0: every node, an empty list); every chunk on level 0 until assign
-        self.phases = [(asm.phase_ptr, asm.phase_blocks, ne)] + [
-            (np.zeros(len(asm.phase_ptr), dtype=np.int64), np.zeros(0, dtype=np.int64), 0)
-        ] * levels
+        # per level: the element pass's phases split among the threads (level_phases), and the
+        # nodes of its elements (level 0: every node, an empty list); every chunk on level 0
+        # until assign
+        self.n_slots = numba.get_num_threads()
+        self.phases = [
+            level_phases(self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks,
+                         CHUNK, self.n_slots)
+            for k in range(levels + 1)
+        ]  # fmt: skip
         self.nodes = [np.zeros(0, dtype=np.int64)] * (levels + 1)
         self.assigned = False
         # levels 1..K (index k - 1): window start positions and times
@@ -309,7 +320,8 @@ class LevelSchedule:
             if not first and np.array_equal(previous == k, self.chunk_level == k):
                 continue
             self.phases[k] = level_phases(
-                self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK
+                self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK,
+                self.n_slots,
             )
             if k:
                 self.nodes[k] = nodes_on_level(asm.conn, asm.n_nodes, self.chunk_level, k, CHUNK)

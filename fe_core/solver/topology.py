@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 
 def element_block_phases(
@@ -50,3 +51,65 @@ def element_block_phases(
     phase_blocks = np.argsort(color, kind="stable").astype(np.int64)
     phase_ptr = np.searchsorted(color[phase_blocks], np.arange(color.max() + 2)).astype(np.int64)
     return blk_elem, phase_ptr, phase_blocks
+
+
+@njit(cache=True)
+def thread_slots(phase_ptr, phase_blocks, work, n_slots):
+    """Each phase's blocks split among ``n_slots`` threads with balanced work.
+
+    The element pass runs a phase's blocks in parallel, and numba's static schedule hands each
+    thread an equal share of the loop's iterations. When the blocks differ in work (a
+    subcycling level holds a few chunks of some blocks and all of others) equal shares can leave
+    one thread waiting for the other. Here every slot is one thread's list: the blocks are taken
+    in decreasing work and each goes to the slot with the least work so far (longest processing
+    time first: Graham 1969, SIAM J. Appl. Math. 17, 416; within 4/3 of the best split). The
+    blocks of one phase share no node, so the split does not change the forces.
+
+    Parameters
+    ----------
+    phase_ptr : (n_phases + 1,) int64, phase_blocks : (nb,) int64
+        Blocks per phase (``element_block_phases`` or a subset of it).
+    work : (n_blocks,) int64
+        Work of each block (its chunks to update), indexed by block id.
+    n_slots : int
+        Threads (>= 1).
+
+    Returns
+    -------
+    slot_ptr : (n_phases * n_slots + 1,) int64
+        The blocks of slot ``t`` of phase ``k`` are
+        ``slot_blocks[slot_ptr[k * n_slots + t]:slot_ptr[k * n_slots + t + 1]]``.
+    slot_blocks : (nb,) int64
+        Within a slot, ascending (the memory order of the elements).
+    """
+    n_ph = phase_ptr.shape[0] - 1
+    nb = phase_blocks.shape[0]
+    slot_of = np.empty(nb, dtype=np.int64)
+    count = np.zeros(n_ph * n_slots + 1, dtype=np.int64)
+    load = np.zeros(n_slots, dtype=np.int64)
+    for ph in range(n_ph):
+        b0 = phase_ptr[ph]
+        b1 = phase_ptr[ph + 1]
+        wk = np.empty(b1 - b0, dtype=np.int64)
+        for i in range(b0, b1):
+            wk[i - b0] = work[phase_blocks[i]]
+        order = np.argsort(-wk, kind="mergesort")
+        load[:] = 0
+        for q in order:
+            t = 0
+            for u in range(1, n_slots):
+                if load[u] < load[t]:
+                    t = u
+            slot_of[b0 + q] = t
+            load[t] += wk[q]
+            count[ph * n_slots + t + 1] += 1
+    slot_ptr = np.cumsum(count)
+    fill = slot_ptr[:-1].copy()
+    slot_blocks = np.empty(nb, dtype=np.int64)
+    for ph in range(n_ph):
+        # a phase's blocks are ascending: taken in order, each slot's list is too
+        for i in range(phase_ptr[ph], phase_ptr[ph + 1]):
+            k = ph * n_slots + slot_of[i]
+            slot_blocks[fill[k]] = phase_blocks[i]
+            fill[k] += 1
+    return slot_ptr, slot_blocks

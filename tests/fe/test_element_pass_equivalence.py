@@ -46,7 +46,7 @@ from fe_core.materials.packing import (
 from fe_core.materials.tables import interp_table
 from fe_core.mesh.hexmesh import HexMesh, element_volumes
 from fe_core.solver.state import ElementState
-from fe_core.solver.topology import element_block_phases
+from fe_core.solver.topology import element_block_phases, thread_slots
 from tests.fe.helpers import grid
 
 
@@ -201,7 +201,10 @@ def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS, 
     opts[OPT_HG_STIFF], opts[OPT_HG_VISC], opts[OPT_HG_PLASTIC] = hg[0], hg[1], 0.2
     f_elem = np.zeros((ne, 8, 3))
     f = np.zeros_like(nodes)
-    blocks = element_block_phases(conn, nodes.shape[0], block)
+    blk_elem, phase_ptr, phase_blocks = element_block_phases(conn, nodes.shape[0], block)
+    # two threads' lists per phase, balanced by chunks (the engine's layout)
+    work = -(-np.diff(blk_elem) // CHUNK)
+    blocks = (blk_elem, *thread_slots(phase_ptr, phase_blocks, work, 2), 2)
     dt_elem = np.zeros(ne)
     x = nodes.copy()
     dt = 2e-11

@@ -50,11 +50,14 @@ def test_level_phases_cover_every_chunk_once_with_node_disjoint_blocks():
     covered = np.zeros(nch, dtype=int)
     total = 0
     for k in range(3):
-        ptr, blocks, n_el = level_phases(levels, k, blk_elem, phase_ptr, phase_blocks, CHUNK)
+        ptr, blocks, n_el, n_slots = level_phases(
+            levels, k, blk_elem, phase_ptr, phase_blocks, CHUNK, 2
+        )
         total += n_el
-        assert ptr.shape == phase_ptr.shape and ptr[-1] == blocks.size
-        for ph in range(ptr.size - 1):
-            sel = blocks[ptr[ph] : ptr[ph + 1]]
+        n_ph = phase_ptr.size - 1
+        assert n_slots == 2 and ptr.shape == (2 * n_ph + 1,) and ptr[-1] == blocks.size
+        for ph in range(n_ph):
+            sel = blocks[ptr[2 * ph] : ptr[2 * ph + 2]]  # both threads' lists of the phase
             # a subset of the same phase: still node-disjoint
             assert set(sel.tolist()) <= set(phase_blocks[phase_ptr[ph] : phase_ptr[ph + 1]])
             for b in sel:

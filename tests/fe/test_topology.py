@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fe_core.solver.topology import element_block_phases
+from fe_core.solver.topology import element_block_phases, thread_slots
 from tests.fe.helpers import grid
 
 
@@ -39,3 +39,34 @@ def test_single_block():
     assert blk_elem.tolist() == [0, 8]
     assert phase_ptr.tolist() == [0, 1]
     assert phase_blocks.tolist() == [0]
+
+
+@pytest.mark.parametrize("n_slots", [1, 2, 3])
+def test_thread_slots_partition_each_phase_with_balanced_work(n_slots):
+    rng = np.random.default_rng(4)
+    nb = 40
+    work = rng.integers(1, 17, nb)
+    phase_blocks = np.concatenate([np.sort(p) for p in np.array_split(rng.permutation(nb), 5)])
+    phase_ptr = np.array([0, 8, 16, 24, 32, 40])
+    slot_ptr, slot_blocks = thread_slots(phase_ptr, phase_blocks, work, n_slots)
+    assert slot_ptr.shape == (5 * n_slots + 1,) and slot_ptr[-1] == nb
+    for ph in range(5):
+        phase = phase_blocks[phase_ptr[ph] : phase_ptr[ph + 1]]
+        lists = [
+            slot_blocks[slot_ptr[ph * n_slots + t] : slot_ptr[ph * n_slots + t + 1]]
+            for t in range(n_slots)
+        ]
+        # every block of the phase in exactly one slot, ascending within it
+        assert sorted(np.concatenate(lists).tolist()) == sorted(phase.tolist())
+        assert all((np.diff(b) > 0).all() for b in lists)
+        # LPT bound: no slot exceeds the mean load by more than the largest block
+        loads = [work[b].sum() for b in lists]
+        assert max(loads) <= work[phase].sum() / n_slots + work[phase].max()
+
+
+def test_thread_slots_split_a_skewed_phase_evenly():
+    """Equal halves of the block list would put 17 of the 20 chunks on one thread."""
+    work = np.array([8, 8, 1, 1, 1, 1])
+    slot_ptr, slot_blocks = thread_slots(np.array([0, 6]), np.arange(6), work, 2)
+    loads = [work[slot_blocks[slot_ptr[t] : slot_ptr[t + 1]]].sum() for t in range(2)]
+    assert sorted(loads) == [10, 10]
