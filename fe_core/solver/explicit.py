@@ -45,6 +45,7 @@ from fe_core.solver.nodal import (
     half_kick_drift,
     heat_to_temperature,
     kinetic_energy,
+    node_codes,
 )
 from fe_core.solver.results import RunResult, element_fields, history_frame
 from fe_core.solver.setup import assemble
@@ -109,11 +110,10 @@ class _Engine:
         self.ms_loss = 0.0
         # heat conduction and contact heat exchange (None without ThermalOptions.conduction)
         self.thermal = HeatCoupling(asm) if asm.thermal is not None else None
-        # nodes the fused kick-drift leaves to tie_kick_drift
-        self.kick_skip = np.zeros(n, dtype=np.uint8)
+        # the fused kick-drift's node codes: the tie slaves are left to tie_kick_drift
+        self.kick_code = node_codes(asm.vmask, asm.tie_slaves if self.tied else None)
         if self.tied:
             tie_scatter(self.a, self.v, *self.ties)
-            self.kick_skip[asm.tie_slaves] = 1
         self.st = ElementState.initial(asm.vol0, asm.temp0)
         self.dt_elem = np.zeros(ne)
         # element subcycling (fe_core.solver.subcycling); one level when off
@@ -535,7 +535,7 @@ class _Engine:
                 drifted = not (record or dt_next < 1e-6 * dt0 or self.cycle >= o.max_cycles)
                 close_step(
                     self.x, self.v, self.a, self.f, self.inv_mass, asm.vmask, dt, dt_next,
-                    drifted, self.kick_skip, self.ties,
+                    drifted, self.kick_code, self.ties,
                 )  # fmt: skip
                 if drifted:
                     self.f_clean = True

@@ -35,41 +35,68 @@ def half_kick(v, a, f, inv_mass, vmask, dt):
             v[i, k] += h * ak
 
 
+#: node codes of :func:`kick_drift`
+NODE_FREE = 0  # no constrained direction: the mask (all ones) is not read
+NODE_SKIP = 1  # left untouched (a tie slave)
+NODE_MASKED = 2  # a direction fixed by a boundary condition or symmetry plane
+
+
+def node_codes(vmask: np.ndarray, skip_nodes: np.ndarray | None = None) -> np.ndarray:
+    """The (n,) uint8 codes of :func:`kick_drift`: ``NODE_MASKED`` where a direction of
+    ``vmask`` (n, 3) is not 1, ``NODE_SKIP`` for ``skip_nodes``, else ``NODE_FREE``."""
+    code = np.where((vmask != 1.0).any(axis=1), NODE_MASKED, NODE_FREE).astype(np.uint8)
+    if skip_nodes is not None:
+        code[skip_nodes] = NODE_SKIP
+    return code
+
+
 @njit(cache=True, parallel=True)
-def kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, skip):
+def kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, code):
     """:func:`half_kick` of step ``dt`` then :func:`half_kick_drift` of step ``dt_next`` in one
     sweep of the nodes (the two passes each read and write the nodal arrays), and ``f = 0`` for
     the next force evaluation. The same operations in the same order: bitwise the same state.
     The acceleration is not stored: only a history record (after :func:`half_kick`) and
     :func:`half_kick_drift` read it, and the engine fuses no cycle that ends with a record.
 
-    ``skip`` (n,) uint8: nodes left untouched (tie slaves, done by
-    ``fe_core.contact.tie.tie_kick_drift`` before this sweep, from their masters' values).
+    ``code`` (n,) uint8 (:func:`node_codes`): ``NODE_SKIP`` nodes are left untouched (tie
+    slaves, done by ``fe_core.contact.tie.tie_kick_drift`` before this sweep, from their
+    masters' values); a ``NODE_FREE`` node's mask is all ones, a factor that changes no bit, so
+    the sweep does not read it (the mask is a quarter of the bytes the sweep reads, and the
+    sweep is bound by memory).
     """
     n = x.shape[0]
     h = 0.5 * dt
     h2 = 0.5 * dt_next
     for i in prange(n):
-        if skip[i]:
+        c = code[i]
+        if c == NODE_SKIP:
             continue
         im = inv_mass[i]
-        for k in range(3):
-            ak = f[i, k] * im * vmask[i, k]
-            vk = ((v[i, k] + h * ak) + h2 * ak) * vmask[i, k]
-            v[i, k] = vk
-            x[i, k] += dt_next * vk
-            f[i, k] = 0.0
+        if c == NODE_FREE:
+            for k in range(3):
+                ak = f[i, k] * im
+                vk = (v[i, k] + h * ak) + h2 * ak
+                v[i, k] = vk
+                x[i, k] += dt_next * vk
+                f[i, k] = 0.0
+        else:
+            for k in range(3):
+                ak = f[i, k] * im * vmask[i, k]
+                vk = ((v[i, k] + h * ak) + h2 * ak) * vmask[i, k]
+                v[i, k] = vk
+                x[i, k] += dt_next * vk
+                f[i, k] = 0.0
 
 
-def close_step(x, v, a, f, inv_mass, vmask, dt, dt_next, fuse, skip, ties) -> None:
+def close_step(x, v, a, f, inv_mass, vmask, dt, dt_next, fuse, code, ties) -> None:
     """End of a cycle of step ``dt``: :func:`half_kick` and the tie slaves' acceleration and
     velocity (``ties = (slaves, masters, weights)`` or None); with ``fuse`` the next cycle's half
-    kick of ``dt_next`` and drift too, in one sweep (:func:`kick_drift`, ``skip`` the slaves),
-    leaving ``f`` zero and ``a`` unset."""
+    kick of ``dt_next`` and drift too, in one sweep (:func:`kick_drift`, ``code`` from
+    :func:`node_codes` with the slaves skipped), leaving ``f`` zero and ``a`` unset."""
     if fuse:
         if ties is not None:
             tie_kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, *ties)
-        kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, skip)
+        kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, code)
         return
     half_kick(v, a, f, inv_mass, vmask, dt)
     if ties is not None:

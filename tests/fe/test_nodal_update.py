@@ -9,7 +9,7 @@ from csrom.impact.model_setup import build_model
 from csrom.impact.scene import Scene
 from fe_core.contact.tie import tie_kick_drift, tie_scatter
 from fe_core.solver.explicit import run
-from fe_core.solver.nodal import half_kick, half_kick_drift, kick_drift
+from fe_core.solver.nodal import half_kick, half_kick_drift, kick_drift, node_codes
 
 
 def _nodal_state(n, seed):
@@ -25,14 +25,18 @@ def test_kick_drift_is_bitwise_the_two_half_kicks_and_leaves_skipped_nodes():
     n = 200
     x, v, a, f, im, vm = _nodal_state(n, 3)
     dt, dt_next = 3.1e-11, 2.7e-11  # a step change between the cycles
-    skip = np.zeros(n, dtype=np.uint8)
-    skip[[5, 77, 150]] = 1
+    skip = np.array([5, 77, 150])
+    code = node_codes(vm, skip)
+    assert (
+        code[skip].tolist() == [1, 1, 1]
+        and ((code == 2) == (vm != 1.0).any(axis=1))[code != 1].all()
+    )
     ref = [q.copy() for q in (x, v, a, f)]
     half_kick(ref[1], ref[2], ref[3], im, vm, dt)
     half_kick_drift(ref[0], ref[1], ref[2], vm, dt_next)
     x1, v1, f1 = x.copy(), v.copy(), f.copy()
-    kick_drift(x1, v1, f1, im, vm, dt, dt_next, skip)
-    on = skip == 0
+    kick_drift(x1, v1, f1, im, vm, dt, dt_next, code)
+    on = code != 1
     assert np.array_equal(x1[on], ref[0][on]) and np.array_equal(v1[on], ref[1][on])
     assert (f1[on] == 0.0).all()
     # skipped nodes untouched (the tie slaves: tie_kick_drift has done them)
@@ -57,11 +61,9 @@ def test_tie_kick_drift_is_bitwise_half_kick_tie_scatter_half_kick_drift():
     half_kick(ref[1], ref[2], ref[3], im, vm, dt)
     tie_scatter(ref[2], ref[1], slaves, masters, weights)
     half_kick_drift(ref[0], ref[1], ref[2], vm, dt_next)
-    skip = np.zeros(n, dtype=np.uint8)
-    skip[slaves] = 1
     x1, v1, f1 = x.copy(), v.copy(), f.copy()
     tie_kick_drift(x1, v1, f1, im, vm, dt, dt_next, slaves, masters, weights)
-    kick_drift(x1, v1, f1, im, vm, dt, dt_next, skip)
+    kick_drift(x1, v1, f1, im, vm, dt, dt_next, node_codes(vm, slaves))
     assert np.array_equal(x1, ref[0]) and np.array_equal(v1, ref[1])
     assert (f1 == 0.0).all()
 
