@@ -13,7 +13,7 @@ import numpy as np
 
 from fe_core.contact.surface import local_faces, subset_nodal_areas
 from fe_core.solver.state import Assembly, ElementState
-from fe_core.thermal import conduction_step, contact_heat_step
+from fe_core.thermal import conduction_step, conduction_step_unchecked, contact_heat_step
 
 
 class HeatCoupling:
@@ -37,6 +37,7 @@ class HeatCoupling:
         self.asm = asm
         self.pending = 0.0
         self.limit = 0.0
+        self.checked = False
         # per contact link: its slave faces in slave-node numbering and the slaves' areas
         self.link_faces = []
         for ip, slave_faces, _hw in asm.thermal.links:
@@ -59,7 +60,10 @@ class HeatCoupling:
             final or o.interval_fraction == 0.0 or self.pending >= o.interval_fraction * self.limit
         )
         if due and self.pending > 0.0:
-            stats = conduction_step(
+            # the run's arrays are checked at the first conduction; later steps skip the checks
+            step = conduction_step_unchecked if self.checked else conduction_step
+            self.checked = True
+            stats = step(
                 *self._state(x, st),
                 self.pending,
                 th.workspace,

@@ -28,6 +28,7 @@ from fe_core.thermal.conduction import (
     ConductionWorkspace,
     LevelOrder,
     conduction_step,
+    conduction_step_unchecked,
     level_order,
     make_conduction_workspace,
 )
@@ -150,6 +151,7 @@ __all__ = [
     "LevelOrder",
     "ThermalOptions",
     "conduction_step",
+    "conduction_step_unchecked",
     "constant_conductivity",
     "contact_heat_step",
     "element_face_csr",

@@ -495,8 +495,6 @@ def conduction_step(
     if face_level is None:
         if order is not None:
             raise InputError(_WHERE, "order", "given", "only with face_level")
-        face_level, order = work.face_level0, work.order0
-        due_level, level_weight = 0, _ONE_LEVEL
     else:
         check_array(_WHERE, "face_level", face_level, (nf,), np.int64)
         check_array(_WHERE, "elem_level", elem_level, (ne,), np.int64)
@@ -513,6 +511,25 @@ def conduction_step(
             order = level_order(face_level, elem_level, level_weight.size)
         else:
             _check_order(_WHERE, order, nf, ne, level_weight.size)
+    return conduction_step_unchecked(
+        x, conn, temp, e_int, elem_mass, elem_mat, mats, dt, work, safety=safety,
+        max_substeps=max_substeps, distance_floor=distance_floor, face_level=face_level,
+        due_level=due_level, level_weight=level_weight, order=order,
+    )  # fmt: skip
+
+
+def conduction_step_unchecked(
+    x, conn, temp, e_int, elem_mass, elem_mat, mats, dt, work, *, safety=0.9, max_substeps=1000,
+    distance_floor=0.1, face_level=None, elem_level=None, due_level=0, level_weight=None,
+    order=None,
+) -> ConductionStats:  # fmt: skip
+    """:func:`conduction_step` without its input checks, for a caller that steps many times
+    with arrays it has passed through :func:`conduction_step` once (the engine: the checks, two
+    passes over the element materials among them, took 0.1 ms of the 0.5 ms of a subcycled
+    step at 16 elements per radius). ``order`` must be given with ``face_level``."""
+    if face_level is None:
+        face_level, order = work.face_level0, work.order0
+        due_level, level_weight = 0, _ONE_LEVEL
     nfd = int(order.face_ptr[due_level + 1])
     ned = int(order.elem_ptr[due_level + 1])
     k = work.conductivity

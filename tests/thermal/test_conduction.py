@@ -15,6 +15,7 @@ from fe_core.mesh.structured import box_mesh
 from fe_core.thermal import (
     ThermalOptions,
     conduction_step,
+    conduction_step_unchecked,
     constant_conductivity,
     contact_heat_step,
     face_neighbours,
@@ -422,6 +423,18 @@ def test_face_levels_conduct_their_window_at_its_end():
     # needs two sub-steps
     ones = {**levels, "face_level": np.ones_like(face_level), "elem_level": elem_level * 0 + 1}
     assert lv.step(0.8 * lim, wl, due_level=1, **ones).n_sub == 2
+    # the engine's unchecked step (the same arrays checked once) is the checked one to the bit
+    twin = _bar(40)
+    twin.temp[:], twin.e_int[:] = lv.temp, lv.e_int
+    order = level_order(face_level, elem_level, 2)
+    for i in range(4):
+        kw = {**levels, "due_level": i % 2, "order": order}
+        a = lv.step(dt, wl, **kw)
+        b = conduction_step_unchecked(
+            twin.x, twin.conn, twin.temp, twin.e_int, twin.mass, twin.mat, MATS, dt, wl, **kw
+        )
+        assert a == b and np.array_equal(lv.temp, twin.temp)
+        assert np.array_equal(lv.e_int, twin.e_int)
     with pytest.raises(InputError, match="due_level"):
         lv.step(dt, wl, due_level=2, **levels)
     with pytest.raises(InputError, match="face_level"):
