@@ -3,8 +3,10 @@
 Figures (printed as one JSON object):
 
 - ``ns_per_element_cycle_{1,2}threads``: one full explicit cycle (element pass with Johnson-Cook,
-  Mie-Gruneisen and hourglass control, force gather, nodal update) per element, on a block of at
-  least 100,000 elements compressed so that it is mostly plastic;
+  Mie-Gruneisen and hourglass control with the forces added into the nodes, then the nodal
+  update as the engine runs it on a cycle without a history record: the closing half kick fused
+  with the next half kick and drift) per element, on a block of at least 100,000 elements
+  compressed so that it is mostly plastic;
 - ``plastic_fraction``: fraction of elements yielding during the timed cycles;
 - ``element_pass_ns_per_element_cycle_2threads``: the element pass alone;
 - ``contact_ns_per_node_cycle``: contact passes per slave node and cycle in a sphere-on-block impact,
@@ -29,6 +31,7 @@ from fe_core.mesh.sphere import sphere_ogrid
 from fe_core.mesh.structured import box_mesh
 from fe_core.solver.explicit import _Engine
 from fe_core.solver.model import Body, ContactPair, FixedFace, Model, SolverOptions, SymmetryPlane
+from fe_core.solver.nodal import close_step, half_kick_drift
 from fe_core.solver.setup import assemble
 
 
@@ -45,30 +48,47 @@ def _compression_model(n_side: int, material, damage: bool = False) -> Model:
     )
 
 
-def _time_cycles(engine: _Engine, cycles: int, warmup: int) -> tuple[float, float]:
-    """Advance ``engine`` by ``warmup`` then ``cycles`` cycles; return the median over the timed
-    cycles of (s per cycle total, s per cycle in the element pass)."""
-    from fe_core.solver.nodal import half_kick, half_kick_drift
-
-    asm = engine.asm
-    dt = 0.0
+def _start(engine: _Engine) -> float:
+    """The engine's initial stable step and its first drift (the start of its first cycle)."""
     engine._element_forces(1.0, np.zeros_like(engine.v))
+    engine.f[:] = 0.0
     dt = 0.9 * float(engine.dt_elem.min())
-    t_all = []
-    t_el = []
+    half_kick_drift(engine.x, engine.v, engine.a, engine.asm.vmask, dt)
+    return dt
+
+
+def _cycle(engine: _Engine, dt: float) -> tuple[float, float, float, float]:
+    """One cycle as the engine runs most of them: element pass, contact, then the closing half
+    kick fused with the next cycle's half kick and drift (``nodal.close_step``). Returns the
+    next step and the times (s) of the element pass, the contact and the whole cycle."""
+    t0 = time.perf_counter()
+    engine._element_forces(dt, engine.v)
+    t1 = time.perf_counter()
+    engine._contact_forces(dt)
+    t2 = time.perf_counter()
+    dt_next = 0.9 * float(engine.dt_elem.min())
+    close_step(
+        engine.x, engine.v, engine.a, engine.f, engine.inv_mass, engine.asm.vmask, dt, dt_next,
+        True, engine.kick_code, engine.ties,
+    )  # fmt: skip
+    engine.f_clean = True
+    return dt_next, t1 - t0, t2 - t1, time.perf_counter() - t0
+
+
+def _time_cycles(engine: _Engine, cycles: int, warmup: int, dt: float | None = None):
+    """Advance ``engine`` by ``warmup`` then ``cycles`` cycles (from its start, or from step
+    ``dt`` of a cycle already begun); return the median over the timed cycles of (s per cycle
+    total, s per cycle in the element pass, s per cycle in contact) and the next step."""
+    if dt is None:
+        dt = _start(engine)
+    t_all, t_el, t_c = [], [], []
     for k in range(warmup + cycles):
-        t0 = time.perf_counter()
-        half_kick_drift(engine.x, engine.v, engine.a, asm.vmask, dt)
-        te = time.perf_counter()
-        engine._element_forces(dt, engine.v)
-        t1 = time.perf_counter()
-        engine._contact_forces(dt)
-        half_kick(engine.v, engine.a, engine.f, engine.inv_mass, asm.vmask, dt)
-        dt = 0.9 * float(engine.dt_elem.min())
+        dt, te, tc, tt = _cycle(engine, dt)
         if k >= warmup:
-            t_all.append(time.perf_counter() - t0)
-            t_el.append(t1 - te)
-    return float(np.median(t_all)), float(np.median(t_el))
+            t_all.append(tt)
+            t_el.append(te)
+            t_c.append(tc)
+    return float(np.median(t_all)), float(np.median(t_el)), float(np.median(t_c)), dt
 
 
 def _block_cost(n_side: int, material, cycles: int, threads: int, damage=False) -> dict:
@@ -79,7 +99,7 @@ def _block_cost(n_side: int, material, cycles: int, threads: int, damage=False) 
     # block yields within a few cycles (the timed cycles are plastic, not elastic).
     z = eng.x[:, 2]
     eng.v[:, 2] = -200.0 * z / z.max()
-    per_cycle, per_elem_pass = _time_cycles(eng, cycles, warmup=20)
+    per_cycle, per_elem_pass, _, _ = _time_cycles(eng, cycles, warmup=20)
     ne = eng.asm.n_elements
     return {
         "ns_total": per_cycle / ne * 1e9,
@@ -114,25 +134,9 @@ def _contact_cost(resolution: int, cycles: int, friction_heating: bool) -> dict:
     model = _impact_model(resolution, friction_heating)
     eng = _Engine(model, assemble(model), None)
     # Advance into contact first so the timed cycles have an active interface.
-    _time_cycles(eng, 5, warmup=40)
-    t_c = []
-    t_e = []
-    from fe_core.solver.nodal import half_kick, half_kick_drift
-
-    dt = 0.9 * float(eng.dt_elem.min())
-    for _ in range(cycles):
-        half_kick_drift(eng.x, eng.v, eng.a, eng.asm.vmask, dt)
-        t0 = time.perf_counter()
-        eng._element_forces(dt, eng.v)
-        t1 = time.perf_counter()
-        eng._contact_forces(dt)
-        t2 = time.perf_counter()
-        half_kick(eng.v, eng.a, eng.f, eng.inv_mass, eng.asm.vmask, dt)
-        dt = 0.9 * float(eng.dt_elem.min())
-        t_e.append(t1 - t0)
-        t_c.append(t2 - t1)
+    *_, dt = _time_cycles(eng, 5, warmup=40)
+    _, t_e, t_c, _ = _time_cycles(eng, cycles, warmup=0, dt=dt)
     slaves = sum(cp.slave_nodes.shape[0] for cp in eng.asm.contact_passes)
-    t_c, t_e = float(np.median(t_c)), float(np.median(t_e))
     return {
         "contact_ns_per_node_cycle": t_c / slaves * 1e9,
         "contact_fraction_of_element_cost": t_c / t_e,
