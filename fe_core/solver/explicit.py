@@ -126,6 +126,13 @@ class _Engine:
         self.fixed_nodes = asm.vmask.sum(axis=1) == 0.0
         self.contact_mass = np.where(self.fixed_nodes, np.inf, asm.mass)
         self.any_heating = any(cp.friction_heating for cp in asm.contact_passes)
+        # elements friction heat can land in: those of the contact faces and slaves
+        self.heat_elems = np.unique(
+            np.concatenate(
+                [np.zeros(0, dtype=np.int64)]
+                + [np.concatenate((cp.face_elem, cp.slave_elem)) for cp in asm.contact_passes]
+            )
+        ).astype(np.int64)
         self.w_contact = 0.0
         self.w_cohesive = 0.0
         # dissipated, elastic, bonded area, n_tied, n_failed, force (summed over interfaces)
@@ -294,6 +301,7 @@ class _Engine:
                 mat.tab_v,
                 mat.tab_n,
                 self.st.temp,
+                self.heat_elems,
             )
 
     def _scale_masses(self) -> None:

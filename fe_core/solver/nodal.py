@@ -104,9 +104,13 @@ def close_step(x, v, a, f, inv_mass, vmask, dt, dt_next, fuse, code, ties) -> No
 
 
 @njit(cache=True)
-def heat_to_temperature(heat, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, temp):
-    """Turn deposited heat (J per element) into a temperature rise ``Q / (m c_p(T))``; clears heat."""
-    for e in range(heat.shape[0]):
+def heat_to_temperature(heat, elem_mass, elem_mat, params, tab_t, tab_v, tab_n, temp, elems):
+    """Turn deposited heat (J per element) into a temperature rise ``Q / (m c_p(T))``; clears heat.
+
+    ``elems`` (k,) int64, ascending: the only elements that can hold heat (those of the contact
+    surfaces, where friction deposits it), so a step does not sweep the whole mesh."""
+    for i in range(elems.shape[0]):
+        e = elems[i]
         q = heat[e]
         if q != 0.0:
             m = elem_mat[e]
