@@ -194,12 +194,22 @@ def level_nodes(
 
 
 def nodes_on_level(
-    conn: np.ndarray, n_nodes: int, chunk_level: np.ndarray, level: int, chunk: int
+    conn: np.ndarray,
+    n_nodes: int,
+    chunk_level: np.ndarray,
+    level: int,
+    chunk: int,
+    blocks: tuple | None = None,
 ) -> np.ndarray:
     """The nodes (sorted ids) of the elements on ``level``: entry ``level`` of
-    :func:`level_nodes`."""
+    :func:`level_nodes`. ``blocks = (blk_elem, slot_ptr, slot_blocks, n_slots)``, the level's
+    blocks in the element pass's layout (:func:`level_phases`), marks them in parallel (the
+    blocks of a phase share no node, so no two threads write one entry)."""
     mark = np.zeros(n_nodes, dtype=np.bool_)
-    _mark_level_nodes(conn, chunk_level, level, chunk, mark)
+    if blocks is None:
+        _mark_level_nodes(conn, chunk_level, level, chunk, mark)
+    else:
+        _mark_block_nodes(conn, chunk_level, level, chunk, *blocks, mark)
     return np.flatnonzero(mark).astype(np.int64)
 
 
@@ -211,6 +221,21 @@ def _mark_level_nodes(conn, chunk_level, level, chunk, mark):
             for e in range(c * chunk, min(ne, (c + 1) * chunk)):
                 for a in range(8):
                     mark[conn[e, a]] = True
+
+
+@njit(cache=True, parallel=True)
+def _mark_block_nodes(conn, chunk_level, level, chunk, blk_elem, slot_ptr, slot_blocks, n_slots,
+                      mark):  # fmt: skip
+    for ph in range((slot_ptr.shape[0] - 1) // n_slots):
+        for t in prange(n_slots):
+            k = ph * n_slots + t
+            for ib in range(slot_ptr[k], slot_ptr[k + 1]):
+                b = slot_blocks[ib]
+                for e0 in range(blk_elem[b], blk_elem[b + 1], chunk):
+                    if chunk_level[e0 // chunk] == level:
+                        for e in range(e0, min(e0 + chunk, blk_elem[b + 1])):
+                            for a in range(8):
+                                mark[conn[e, a]] = True
 
 
 @njit(cache=True, parallel=True)
@@ -324,7 +349,10 @@ class LevelSchedule:
                 self.n_slots,
             )
             if k:
-                self.nodes[k] = nodes_on_level(asm.conn, asm.n_nodes, self.chunk_level, k, CHUNK)
+                self.nodes[k] = nodes_on_level(
+                    asm.conn, asm.n_nodes, self.chunk_level, k, CHUNK,
+                    (asm.blk_elem, *self.phases[k][:2], self.n_slots),
+                )  # fmt: skip
                 # a node new to the level starts its window here (the others' starts are x
                 # already: every window ended with this cycle)
                 copy_rows(self.x_start[k - 1], x, self.nodes[k])

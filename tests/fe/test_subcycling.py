@@ -105,6 +105,21 @@ def test_level_nodes_are_the_nodes_of_each_levels_elements():
         assert np.array_equal(nodes_on_level(conn, nodes.shape[0], levels, k, CHUNK), out[k])
 
 
+def test_level_nodes_marked_in_parallel_over_the_level_blocks_are_the_same():
+    nodes, conn = grid(20, 12, 9)  # several blocks and phases
+    blk_elem, phase_ptr, phase_blocks = element_block_phases(conn, nodes.shape[0], 256)
+    levels = np.random.default_rng(2).integers(0, 3, -(-conn.shape[0] // CHUNK))
+    for k in range(3):
+        slot_ptr, slot_blocks, _, n_slots = level_phases(
+            levels, k, blk_elem, phase_ptr, phase_blocks, CHUNK, 2
+        )
+        blocks = (blk_elem, slot_ptr, slot_blocks, n_slots)
+        ref = nodes_on_level(conn, nodes.shape[0], levels, k, CHUNK)
+        assert ref.size and np.array_equal(
+            nodes_on_level(conn, nodes.shape[0], levels, k, CHUNK, blocks), ref
+        )
+
+
 def test_heat_levels_follow_each_elements_heat_stability_limit():
     """An element's heat level is the largest k <= K with 2^k window <= 0.5 m c / sum G (its
     limit from the workspace's k, m c and A / d), 0 before any conduction; a face takes the
