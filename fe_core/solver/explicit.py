@@ -40,6 +40,11 @@ from fe_core.solver.mass_scaling import (
 )
 from fe_core.solver.model import Model
 from fe_core.solver.nodal import (
+    LAZY_CATCH_UP,
+    LAZY_DEFER,
+    LAZY_NOW,
+    NODE_LAZY,
+    catch_up,
     close_step,
     first_inverted_element,
     half_kick_drift,
@@ -118,6 +123,24 @@ class _Engine:
         self.dt_elem = np.zeros(ne)
         # element subcycling (fe_core.solver.subcycling); one level when off
         self.sched = LevelSchedule(o.subcycle_levels, asm, self.x)
+        # lazy nodes (nodal.kick_drift): with subcycling, the nodes of top-level elements away
+        # from contact and ties drift only at the top level's window ends; not with mass
+        # scaling (it changes velocities inside a window) or cohesive interfaces
+        w = self.sched.window
+        self.lazy_on = w > 2 and not self.ms_on and not asm.cohesive_passes
+        self.pending = np.zeros(w)  # drifts the lazy nodes have not taken yet
+        self.n_pending = 0
+        if self.lazy_on:
+            busy = np.zeros(n, dtype=np.bool_)
+            for cp in asm.contact_passes:
+                busy[cp.slave_nodes] = True
+                busy[cp.faces.ravel()] = True
+            if self.tied:
+                busy[asm.tie_slaves] = True
+                busy[asm.tie_masters.ravel()] = True
+            self.lazy_base = np.where(busy, self.kick_code, self.kick_code | NODE_LAZY).astype(
+                np.uint8
+            )
         self.elem_updates = 0  # element updates done (fewer than cycles x elements when subcycled)
         self.step_cuts = 0  # windows whose step was shortened inside (subcycling)
         self.heat = np.zeros(ne)
@@ -211,6 +234,28 @@ class _Engine:
             dt * o.subcycle_margin,
             self.cycle,
         )
+        if self.lazy_on:
+            self.sched.lazy_codes(self.lazy_base, self.kick_code)
+
+    def _lazy_mode(self, fuse: bool) -> int:
+        """How this cycle's kick-drift treats the lazy nodes (``nodal.LAZY_*``); the cycle
+        count is that after the step just taken. Their drift waits inside the top level's
+        window and is taken before its last cycle, whose end the top level's force needs."""
+        if not self.lazy_on:
+            return LAZY_NOW
+        if not fuse:
+            self._catch_up()  # every node is updated without fusion
+            return LAZY_NOW
+        m = self.cycle % self.sched.window
+        if m == 0:
+            return LAZY_NOW
+        return LAZY_CATCH_UP if m == self.sched.window - 1 else LAZY_DEFER
+
+    def _catch_up(self) -> None:
+        """The lazy nodes' pending drifts (before an update of every node, or a stop)."""
+        if self.n_pending:
+            catch_up(self.x, self.v, self.kick_code, self.pending, self.n_pending)
+            self.n_pending = 0
 
     def _cohesive_forces(self, dt: float) -> None:
         """Cohesive passes, after the element forces and before the contact passes (whose
@@ -541,10 +586,16 @@ class _Engine:
                 # no history, no guard, not the end: this cycle's closing half kick and the next
                 # one's half kick and drift in one sweep of the nodes (bitwise the same)
                 drifted = not (record or dt_next < 1e-6 * dt0 or self.cycle >= o.max_cycles)
+                lazy = self._lazy_mode(drifted)
                 close_step(
                     self.x, self.v, self.a, self.f, self.inv_mass, asm.vmask, dt, dt_next,
-                    drifted, self.kick_code, self.ties,
+                    drifted, self.kick_code, self.ties, lazy, self.pending, self.n_pending,
                 )  # fmt: skip
+                if lazy == LAZY_DEFER:
+                    self.pending[self.n_pending] = dt_next
+                    self.n_pending += 1
+                elif lazy == LAZY_CATCH_UP:
+                    self.n_pending = 0
                 if drifted:
                     self.f_clean = True
                     dt = dt_next
@@ -573,6 +624,7 @@ class _Engine:
             if self.thermal is not None and (flush := self.sched.open_heat(self.t, dt)):
                 self._conduct(dt, flush=flush)  # the same, for heat windows still open
         except _Guard as g:
+            self._catch_up()
             status = "failed"
             where = ", ".join(f"{k} {v}" for k, v in g.details.items())
             message = f"{g.guard} guard: {g} at t = {self.t:.4e} s, cycle {self.cycle}" + (

@@ -35,10 +35,16 @@ def half_kick(v, a, f, inv_mass, vmask, dt):
             v[i, k] += h * ak
 
 
-#: node codes of :func:`kick_drift`
+#: node codes of :func:`kick_drift` (bits)
 NODE_FREE = 0  # no constrained direction: the mask (all ones) is not read
 NODE_SKIP = 1  # left untouched (a tie slave)
 NODE_MASKED = 2  # a direction fixed by a boundary condition or symmetry plane
+NODE_LAZY = 4  # force only at the top subcycling level's window ends: its drift may wait
+
+#: what :func:`kick_drift` does with the ``NODE_LAZY`` nodes
+LAZY_NOW = 0  # update them like the others
+LAZY_DEFER = 1  # leave them (their force is zero: the kick is the identity); the step is pending
+LAZY_CATCH_UP = 2  # take the pending drifts first, then update them like the others
 
 
 def node_codes(vmask: np.ndarray, skip_nodes: np.ndarray | None = None) -> np.ndarray:
@@ -51,7 +57,7 @@ def node_codes(vmask: np.ndarray, skip_nodes: np.ndarray | None = None) -> np.nd
 
 
 @njit(cache=True, parallel=True)
-def kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, code):
+def kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, code, lazy, pending, n_pending):
     """:func:`half_kick` of step ``dt`` then :func:`half_kick_drift` of step ``dt_next`` in one
     sweep of the nodes (the two passes each read and write the nodal arrays), and ``f = 0`` for
     the next force evaluation. The same operations in the same order: bitwise the same state.
@@ -63,16 +69,29 @@ def kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, code):
     masters' values); a ``NODE_FREE`` node's mask is all ones, a factor that changes no bit, so
     the sweep does not read it (the mask is a quarter of the bytes the sweep reads, and the
     sweep is bound by memory).
+
+    ``NODE_LAZY`` nodes (element subcycling, ``LevelSchedule.lazy_codes``: nodes of top-level
+    elements only, away from contact, ties and frequent conduction) carry no force between the
+    top level's window ends, so their kick there is the identity and their drift
+    ``x += dt v`` can wait: with ``lazy = LAZY_DEFER`` they are skipped (the caller keeps the
+    step in ``pending``), with ``LAZY_CATCH_UP`` the ``n_pending`` steps of ``pending`` are
+    added one by one, in order (the same additions as step by step: bitwise the same), before
+    their update. So a lazy node is visited twice per top-level window instead of every cycle.
     """
     n = x.shape[0]
     h = 0.5 * dt
     h2 = 0.5 * dt_next
     for i in prange(n):
         c = code[i]
-        if c == NODE_SKIP:
+        if c & NODE_SKIP:
             continue
+        if c & NODE_LAZY:
+            if lazy == LAZY_DEFER:
+                continue
+            if lazy == LAZY_CATCH_UP:
+                _catch_up_node(x, v, i, pending, n_pending)
         im = inv_mass[i]
-        if c == NODE_FREE:
+        if not c & NODE_MASKED:
             for k in range(3):
                 ak = f[i, k] * im
                 vk = (v[i, k] + h * ak) + h2 * ak
@@ -88,15 +107,40 @@ def kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, code):
                 f[i, k] = 0.0
 
 
-def close_step(x, v, a, f, inv_mass, vmask, dt, dt_next, fuse, code, ties) -> None:
+@njit(cache=True, inline="always")
+def _catch_up_node(x, v, i, pending, n_pending):
+    for k in range(3):
+        xk = x[i, k]
+        vk = v[i, k]
+        for p in range(n_pending):
+            xk += pending[p] * vk
+        x[i, k] = xk
+
+
+@njit(cache=True, parallel=True)
+def catch_up(x, v, code, pending, n_pending):
+    """The pending drifts of the ``NODE_LAZY`` nodes alone (a run stopped inside a window)."""
+    for i in prange(x.shape[0]):
+        if code[i] & NODE_LAZY and not code[i] & NODE_SKIP:
+            _catch_up_node(x, v, i, pending, n_pending)
+
+
+def close_step(
+    x, v, a, f, inv_mass, vmask, dt, dt_next, fuse, code, ties, lazy=LAZY_NOW, pending=None,
+    n_pending=0,
+) -> None:  # fmt: skip
     """End of a cycle of step ``dt``: :func:`half_kick` and the tie slaves' acceleration and
     velocity (``ties = (slaves, masters, weights)`` or None); with ``fuse`` the next cycle's half
     kick of ``dt_next`` and drift too, in one sweep (:func:`kick_drift`, ``code`` from
-    :func:`node_codes` with the slaves skipped), leaving ``f`` zero and ``a`` unset."""
+    :func:`node_codes` with the slaves skipped, ``lazy``, ``pending`` and ``n_pending`` its
+    handling of the lazy nodes), leaving ``f`` zero and ``a`` unset. Not fused, every node is
+    updated (the caller has no drift pending then)."""
     if fuse:
         if ties is not None:
             tie_kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, *ties)
-        kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, code)
+        if pending is None:
+            pending = np.zeros(1)
+        kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, code, lazy, pending, n_pending)
         return
     half_kick(v, a, f, inv_mass, vmask, dt)
     if ties is not None:

@@ -9,7 +9,8 @@ a level ``k = 0 .. K``: a level-``k`` chunk is updated every ``2^k`` cycles, ove
 Scheme: multiple time stepping with impulses (r-RESPA: Tuckerman, Berne & Martyna 1992, J. Chem.
 Phys. 97, 1990), not the nodal partition of Belytschko, Yen & Mullen (1979, Comput. Methods Appl.
 Mech. Eng. 17/18, 259): every node keeps the global step (the nodal update is cheap), only the
-element updates are spread out. The force of level ``k`` enters the two half kicks at the ends of
+element updates are spread out (the nodes of top-level elements away from contact and ties take
+their force-free drifts inside a window together, the same additions: :meth:`lazy_codes`). The force of level ``k`` enters the two half kicks at the ends of
 its window with the weight ``W_k / dt = 2^k``::
 
     f_eff^n = f_0^n + sum_{k : n multiple of 2^k} 2^k f_k^n
@@ -239,6 +240,23 @@ def _mark_block_nodes(conn, chunk_level, level, chunk, blk_elem, slot_ptr, slot_
 
 
 @njit(cache=True, parallel=True)
+def _clear_lazy(conn, chunk_level, top, chunk, heat_level, blk_elem, slot_ptr, slot_blocks,
+                n_slots, code):  # fmt: skip
+    """Clear the lazy bit (4, ``nodal.NODE_LAZY``) of the nodes of every element below level
+    ``top`` or conducting on a heat level below it; parallel over node-disjoint blocks."""
+    for ph in range((slot_ptr.shape[0] - 1) // n_slots):
+        for t in prange(n_slots):
+            k = ph * n_slots + t
+            for ib in range(slot_ptr[k], slot_ptr[k + 1]):
+                b = slot_blocks[ib]
+                for e in range(blk_elem[b], blk_elem[b + 1]):
+                    if chunk_level[e // chunk] < top or heat_level[e] < top:
+                        for a in range(8):
+                            nd = conn[e, a]
+                            code[nd] = code[nd] & 251
+
+
+@njit(cache=True, parallel=True)
 def window_velocity_restart(x, x_start, inv_window, nodes, out):
     """Mean velocity over a window ``(x - x_start) / W`` (m/s) of ``nodes``, into ``out``; then
     the next window's start ``x_start = x`` there, in the same pass (``x`` does not change
@@ -303,6 +321,10 @@ class LevelSchedule:
         ]  # fmt: skip
         self.nodes = [np.zeros(0, dtype=np.int64)] * (levels + 1)
         self.assigned = False
+        self.changed = True  # the last assignment changed a level (mechanical or heat)
+        # every block in one list per thread (lazy_codes)
+        work = -(-np.diff(asm.blk_elem) // CHUNK)
+        self.all_slots = thread_slots(asm.phase_ptr, asm.phase_blocks, work, self.n_slots)
         # levels 1..K (index k - 1): window start positions and times
         self.x_start = [x.copy() for _ in range(levels)]
         self.t_start = np.zeros(levels)
@@ -318,6 +340,7 @@ class LevelSchedule:
         self.level_weight = np.ones(self.heat_max + 1)
         self.t_heat = np.zeros(self.heat_max + 1)
         self.face_level = None
+        self.no_heat = np.full(ne, 1 << 62, dtype=np.int64) if levels else None
         if self.heat_max:
             nf = asm.thermal.workspace.pairs.shape[0]
             self.face_level = np.zeros(nf, dtype=np.int64)
@@ -339,11 +362,13 @@ class LevelSchedule:
         first, self.assigned = not self.assigned, True
         previous = self.chunk_level.copy()
         chunk_levels(dt_elem, limit, self.levels, CHUNK, self.chunk_level)
+        self.changed = first
         # the phases and nodes of a level follow from its chunks alone (no level changes in
         # about half of the assignments of an impact, most keep their chunks in the others)
         for k in range(self.levels + 1):
             if not first and np.array_equal(previous == k, self.chunk_level == k):
                 continue
+            self.changed = True
             self.phases[k] = level_phases(
                 self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks, CHUNK,
                 self.n_slots,
@@ -363,9 +388,24 @@ class LevelSchedule:
                 self.g_face, self.elem_heat, self.face_level, self.elem_level,
             )  # fmt: skip
             if changed:
+                self.changed = True
                 self.face_order = level_order(
                     self.face_level, self.elem_level, self.heat_max + 1, self.face_order
                 )
+
+    def lazy_codes(self, lazy_base: np.ndarray, code: np.ndarray) -> None:
+        """Node codes of ``nodal.kick_drift`` for the levels just assigned, into ``code``:
+        ``lazy_base`` (the codes with the lazy bit on every node that may be lazy: not in
+        contact or a tie) without it on the nodes of every element below the top level ``K``
+        or whose heat level is below ``K`` (its faces conduct inside the top level's windows
+        and read its nodes' positions there). A lazy node's force is then zero except at the
+        ends of the top level's windows. Recomputed only when a level changed."""
+        if not self.changed:
+            return
+        code[:] = lazy_base
+        heat = self.elem_level if self.face_level is not None else self.no_heat
+        _clear_lazy(self.asm.conn, self.chunk_level, self.levels, CHUNK, heat, self.asm.blk_elem,
+                    *self.all_slots, self.n_slots, code)  # fmt: skip
 
     def slow_forces(self, cycle: int, dt: float, t_new: float, x, f, element_forces) -> None:
         """The levels whose window ends with step ``cycle + 1`` (a multiple of ``2^k``): update
