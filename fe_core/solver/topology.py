@@ -60,10 +60,13 @@ def thread_slots(phase_ptr, phase_blocks, work, n_slots):
     The element pass runs a phase's blocks in parallel, and numba's static schedule hands each
     thread an equal share of the loop's iterations. When the blocks differ in work (a
     subcycling level holds a few chunks of some blocks and all of others) equal shares can leave
-    one thread waiting for the other. Here every slot is one thread's list: the blocks are taken
-    in decreasing work and each goes to the slot with the least work so far (longest processing
-    time first: Graham 1969, SIAM J. Appl. Math. 17, 416; within 4/3 of the best split). The
-    blocks of one phase share no node, so the split does not change the forces.
+    one thread waiting for the other. Here every slot is one thread's list: the phase's blocks,
+    in their order, are cut into ``n_slots`` contiguous runs of about equal work (a block goes
+    to the slot its work's midpoint falls in, so no slot exceeds an equal share by more than
+    one block). Contiguous, not interleaved: a thread then keeps the same region of the mesh,
+    and of the nodal arrays, from one phase to the next (interleaved lists moved the nodes'
+    cache lines between the cores at every phase). The blocks of one phase share no node, so
+    the split does not change the forces.
 
     Parameters
     ----------
@@ -80,36 +83,25 @@ def thread_slots(phase_ptr, phase_blocks, work, n_slots):
         The blocks of slot ``t`` of phase ``k`` are
         ``slot_blocks[slot_ptr[k * n_slots + t]:slot_ptr[k * n_slots + t + 1]]``.
     slot_blocks : (nb,) int64
-        Within a slot, ascending (the memory order of the elements).
+        ``phase_blocks`` itself: the slots of a phase are consecutive runs of its list.
     """
     n_ph = phase_ptr.shape[0] - 1
-    nb = phase_blocks.shape[0]
-    slot_of = np.empty(nb, dtype=np.int64)
-    count = np.zeros(n_ph * n_slots + 1, dtype=np.int64)
-    load = np.zeros(n_slots, dtype=np.int64)
+    slot_ptr = np.empty(n_ph * n_slots + 1, dtype=np.int64)
+    slot_ptr[0] = 0
     for ph in range(n_ph):
         b0 = phase_ptr[ph]
         b1 = phase_ptr[ph + 1]
-        wk = np.empty(b1 - b0, dtype=np.int64)
+        total = 0
         for i in range(b0, b1):
-            wk[i - b0] = work[phase_blocks[i]]
-        order = np.argsort(-wk, kind="mergesort")
-        load[:] = 0
-        for q in order:
-            t = 0
-            for u in range(1, n_slots):
-                if load[u] < load[t]:
-                    t = u
-            slot_of[b0 + q] = t
-            load[t] += wk[q]
-            count[ph * n_slots + t + 1] += 1
-    slot_ptr = np.cumsum(count)
-    fill = slot_ptr[:-1].copy()
-    slot_blocks = np.empty(nb, dtype=np.int64)
-    for ph in range(n_ph):
-        # a phase's blocks are ascending: taken in order, each slot's list is too
-        for i in range(phase_ptr[ph], phase_ptr[ph + 1]):
-            k = ph * n_slots + slot_of[i]
-            slot_blocks[fill[k]] = phase_blocks[i]
-            fill[k] += 1
-    return slot_ptr, slot_blocks
+            total += work[phase_blocks[i]]
+        # slot t ends after the last block whose work's midpoint lies below (t + 1) / n of the
+        # phase's work
+        i = b0
+        done = 0
+        for t in range(n_slots):
+            while i < b1 and (2 * done + work[phase_blocks[i]]) * n_slots < 2 * total * (t + 1):
+                done += work[phase_blocks[i]]
+                i += 1
+            slot_ptr[ph * n_slots + t + 1] = i
+        slot_ptr[(ph + 1) * n_slots] = b1
+    return slot_ptr, phase_blocks.copy()

@@ -42,7 +42,7 @@ def test_single_block():
 
 
 @pytest.mark.parametrize("n_slots", [1, 2, 3])
-def test_thread_slots_partition_each_phase_with_balanced_work(n_slots):
+def test_thread_slots_cut_each_phase_into_runs_of_balanced_work(n_slots):
     rng = np.random.default_rng(4)
     nb = 40
     work = rng.integers(1, 17, nb)
@@ -50,23 +50,23 @@ def test_thread_slots_partition_each_phase_with_balanced_work(n_slots):
     phase_ptr = np.array([0, 8, 16, 24, 32, 40])
     slot_ptr, slot_blocks = thread_slots(phase_ptr, phase_blocks, work, n_slots)
     assert slot_ptr.shape == (5 * n_slots + 1,) and slot_ptr[-1] == nb
+    # consecutive runs of each phase's list, in its order
+    assert np.array_equal(slot_blocks, phase_blocks)
+    assert (np.diff(slot_ptr) >= 0).all()
     for ph in range(5):
+        assert slot_ptr[ph * n_slots] == phase_ptr[ph]
         phase = phase_blocks[phase_ptr[ph] : phase_ptr[ph + 1]]
-        lists = [
-            slot_blocks[slot_ptr[ph * n_slots + t] : slot_ptr[ph * n_slots + t + 1]]
+        loads = [
+            work[slot_blocks[slot_ptr[ph * n_slots + t] : slot_ptr[ph * n_slots + t + 1]]].sum()
             for t in range(n_slots)
         ]
-        # every block of the phase in exactly one slot, ascending within it
-        assert sorted(np.concatenate(lists).tolist()) == sorted(phase.tolist())
-        assert all((np.diff(b) > 0).all() for b in lists)
-        # LPT bound: no slot exceeds the mean load by more than the largest block
-        loads = [work[b].sum() for b in lists]
+        # no slot exceeds an equal share by more than one block
         assert max(loads) <= work[phase].sum() / n_slots + work[phase].max()
 
 
-def test_thread_slots_split_a_skewed_phase_evenly():
+def test_thread_slots_split_a_skewed_phase_better_than_equal_halves():
     """Equal halves of the block list would put 17 of the 20 chunks on one thread."""
     work = np.array([8, 8, 1, 1, 1, 1])
     slot_ptr, slot_blocks = thread_slots(np.array([0, 6]), np.arange(6), work, 2)
     loads = [work[slot_blocks[slot_ptr[t] : slot_ptr[t + 1]]].sum() for t in range(2)]
-    assert sorted(loads) == [10, 10]
+    assert loads == [8, 12]
