@@ -33,6 +33,7 @@ from fe_core.element.hex8_update import (
 )
 from fe_core.errors import SimulationFailed
 from fe_core.solver.heat_coupling import HeatCoupling
+from fe_core.solver.lazy_nodes import LazyNodes
 from fe_core.solver.mass_scaling import (
     body_added_fractions,
     momentum_preserving_update,
@@ -40,11 +41,6 @@ from fe_core.solver.mass_scaling import (
 )
 from fe_core.solver.model import Model
 from fe_core.solver.nodal import (
-    LAZY_CATCH_UP,
-    LAZY_DEFER,
-    LAZY_NOW,
-    NODE_LAZY,
-    catch_up,
     close_step,
     first_inverted_element,
     half_kick_drift,
@@ -123,24 +119,11 @@ class _Engine:
         self.dt_elem = np.zeros(ne)
         # element subcycling (fe_core.solver.subcycling); one level when off
         self.sched = LevelSchedule(o.subcycle_levels, asm, self.x)
-        # lazy nodes (nodal.kick_drift): with subcycling, the nodes of top-level elements away
-        # from contact and ties drift only at the top level's window ends; not with mass
-        # scaling (it changes velocities inside a window) or cohesive interfaces
-        w = self.sched.window
-        self.lazy_on = w > 2 and not self.ms_on and not asm.cohesive_passes
-        self.pending = np.zeros(w)  # drifts the lazy nodes have not taken yet
-        self.n_pending = 0
-        if self.lazy_on:
-            busy = np.zeros(n, dtype=np.bool_)
-            for cp in asm.contact_passes:
-                busy[cp.slave_nodes] = True
-                busy[cp.faces.ravel()] = True
-            if self.tied:
-                busy[asm.tie_slaves] = True
-                busy[asm.tie_masters.ravel()] = True
-            self.lazy_base = np.where(busy, self.kick_code, self.kick_code | NODE_LAZY).astype(
-                np.uint8
-            )
+        # lazy nodes (fe_core.solver.lazy_nodes); not with mass scaling (it changes velocities
+        # inside a window) or cohesive interfaces
+        self.lazy = LazyNodes(
+            asm, self.kick_code, self.sched.window, not self.ms_on and not asm.cohesive_passes
+        )
         self.elem_updates = 0  # element updates done (fewer than cycles x elements when subcycled)
         self.step_cuts = 0  # windows whose step was shortened inside (subcycling)
         self.heat = np.zeros(ne)
@@ -150,12 +133,9 @@ class _Engine:
         self.contact_mass = np.where(self.fixed_nodes, np.inf, asm.mass)
         self.any_heating = any(cp.friction_heating for cp in asm.contact_passes)
         # elements friction heat can land in: those of the contact faces and slaves
-        self.heat_elems = np.unique(
-            np.concatenate(
-                [np.zeros(0, dtype=np.int64)]
-                + [np.concatenate((cp.face_elem, cp.slave_elem)) for cp in asm.contact_passes]
-            )
-        ).astype(np.int64)
+        if self.any_heating:
+            elems = [e for cp in asm.contact_passes for e in (cp.face_elem, cp.slave_elem)]
+            self.heat_elems = np.unique(np.concatenate(elems)).astype(np.int64)
         self.w_contact = 0.0
         self.w_cohesive = 0.0
         # dissipated, elastic, bonded area, n_tied, n_failed, force (summed over interfaces)
@@ -182,48 +162,13 @@ class _Engine:
             f = self.f
             self.f_clean = False
         element_pass(
-            self.x,
-            v,
-            asm.conn,
-            dt,
-            self.opts,
-            asm.do_damage,
-            asm.elem_mat,
-            asm.elem_mass,
-            mat.params,
-            mat.tab_t,
-            mat.tab_v,
-            mat.tab_n,
-            mat.dmg_theta,
-            mat.dmg_eps_lo,
-            mat.dmg_eps_hi,
-            mat.dmg_n,
-            st.s,
-            st.p,
-            st.e_int,
-            st.vol,
-            st.eps_p,
-            st.epsdot_p,
-            st.temp,
-            st.omega,
-            st.dmg,
-            st.hg_q,
-            st.hg_f,
-            st.q_visc,
-            st.l_char,
-            st.e_hg,
-            st.e_visc,
-            st.e_plastic,
-            asm.blk_elem,
-            phase_ptr,
-            phase_blocks,
-            n_slots,
-            self.sched.chunk_level,
-            level,
-            clear_f,
-            f,
-            self.dt_elem,
-        )
+            self.x, v, asm.conn, dt, self.opts, asm.do_damage, asm.elem_mat, asm.elem_mass,
+            mat.params, mat.tab_t, mat.tab_v, mat.tab_n, mat.dmg_theta, mat.dmg_eps_lo,
+            mat.dmg_eps_hi, mat.dmg_n, st.s, st.p, st.e_int, st.vol, st.eps_p, st.epsdot_p,
+            st.temp, st.omega, st.dmg, st.hg_q, st.hg_f, st.q_visc, st.l_char, st.e_hg,
+            st.e_visc, st.e_plastic, asm.blk_elem, phase_ptr, phase_blocks, n_slots,
+            self.sched.chunk_level, level, clear_f, f, self.dt_elem,
+        )  # fmt: skip
 
     def _assign_levels(self, dt: float) -> None:
         o = self.model.options
@@ -234,28 +179,7 @@ class _Engine:
             dt * o.subcycle_margin,
             self.cycle,
         )
-        if self.lazy_on:
-            self.sched.lazy_codes(self.lazy_base, self.kick_code)
-
-    def _lazy_mode(self, fuse: bool) -> int:
-        """How this cycle's kick-drift treats the lazy nodes (``nodal.LAZY_*``); the cycle
-        count is that after the step just taken. Their drift waits inside the top level's
-        window and is taken before its last cycle, whose end the top level's force needs."""
-        if not self.lazy_on:
-            return LAZY_NOW
-        if not fuse:
-            self._catch_up()  # every node is updated without fusion
-            return LAZY_NOW
-        m = self.cycle % self.sched.window
-        if m == 0:
-            return LAZY_NOW
-        return LAZY_CATCH_UP if m == self.sched.window - 1 else LAZY_DEFER
-
-    def _catch_up(self) -> None:
-        """The lazy nodes' pending drifts (before an update of every node, or a stop)."""
-        if self.n_pending:
-            catch_up(self.x, self.v, self.kick_code, self.pending, self.n_pending)
-            self.n_pending = 0
+        self.lazy.assign(self.sched, self.kick_code)
 
     def _cohesive_forces(self, dt: float) -> None:
         """Cohesive passes, after the element forces and before the contact passes (whose
@@ -586,16 +510,13 @@ class _Engine:
                 # no history, no guard, not the end: this cycle's closing half kick and the next
                 # one's half kick and drift in one sweep of the nodes (bitwise the same)
                 drifted = not (record or dt_next < 1e-6 * dt0 or self.cycle >= o.max_cycles)
-                lazy = self._lazy_mode(drifted)
+                lz = self.lazy
+                mode = lz.mode(self.cycle, drifted, self.x, self.v, self.kick_code)
                 close_step(
                     self.x, self.v, self.a, self.f, self.inv_mass, asm.vmask, dt, dt_next,
-                    drifted, self.kick_code, self.ties, lazy, self.pending, self.n_pending,
+                    drifted, self.kick_code, self.ties, mode, lz.pending, lz.n_pending,
                 )  # fmt: skip
-                if lazy == LAZY_DEFER:
-                    self.pending[self.n_pending] = dt_next
-                    self.n_pending += 1
-                elif lazy == LAZY_CATCH_UP:
-                    self.n_pending = 0
+                lz.stepped(mode, dt_next)
                 if drifted:
                     self.f_clean = True
                     dt = dt_next
@@ -624,7 +545,7 @@ class _Engine:
             if self.thermal is not None and (flush := self.sched.open_heat(self.t, dt)):
                 self._conduct(dt, flush=flush)  # the same, for heat windows still open
         except _Guard as g:
-            self._catch_up()
+            self.lazy.catch_up(self.x, self.v, self.kick_code)
             status = "failed"
             where = ", ".join(f"{k} {v}" for k, v in g.details.items())
             message = f"{g.guard} guard: {g} at t = {self.t:.4e} s, cycle {self.cycle}" + (

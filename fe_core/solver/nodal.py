@@ -40,6 +40,7 @@ NODE_FREE = 0  # no constrained direction: the mask (all ones) is not read
 NODE_SKIP = 1  # left untouched (a tie slave)
 NODE_MASKED = 2  # a direction fixed by a boundary condition or symmetry plane
 NODE_LAZY = 4  # force only at the top subcycling level's window ends: its drift may wait
+NOT_LAZY = 0xFF ^ NODE_LAZY  # a code & NOT_LAZY: the same code without the lazy bit
 
 #: what :func:`kick_drift` does with the ``NODE_LAZY`` nodes
 LAZY_NOW = 0  # update them like the others
@@ -125,6 +126,9 @@ def catch_up(x, v, code, pending, n_pending):
             _catch_up_node(x, v, i, pending, n_pending)
 
 
+_NO_PENDING = np.zeros(1)  # close_step without lazy nodes
+
+
 def close_step(
     x, v, a, f, inv_mass, vmask, dt, dt_next, fuse, code, ties, lazy=LAZY_NOW, pending=None,
     n_pending=0,
@@ -139,7 +143,7 @@ def close_step(
         if ties is not None:
             tie_kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, *ties)
         if pending is None:
-            pending = np.zeros(1)
+            pending = _NO_PENDING
         kick_drift(x, v, f, inv_mass, vmask, dt, dt_next, code, lazy, pending, n_pending)
         return
     half_kick(v, a, f, inv_mass, vmask, dt)

@@ -36,6 +36,7 @@ import numpy as np
 from numba import njit, prange
 
 from fe_core.element.hex8_chunk import CHUNK
+from fe_core.solver.nodal import NOT_LAZY
 from fe_core.solver.topology import thread_slots
 from fe_core.thermal.conduction import level_order
 
@@ -88,9 +89,9 @@ def level_phases(
     """The element pass's phases restricted to the blocks holding a chunk of ``level``, each
     split among ``n_slots`` threads by its chunks on the level.
 
-    Returns ``(slot_ptr, slot_blocks, n_elements, n_slots)``: the layout of
-    ``fe_core.solver.topology.thread_slots`` (a subset of a phase is still node-disjoint), the
-    number of elements on the level and ``n_slots``.
+    Returns ``(slot_ptr, blocks, n_elements, n_slots)``: the kept blocks by phase and the
+    ``fe_core.solver.topology.thread_slots`` runs of them (a subset of a phase is still
+    node-disjoint), the number of elements on the level and ``n_slots``.
     """
     on = chunk_level == level
     csum = np.concatenate(([0], np.cumsum(on)))
@@ -103,11 +104,11 @@ def level_phases(
     ptr = np.searchsorted(kept, np.arange(phase_ptr.shape[0])).astype(np.int64)
     ne = int(blk_elem[-1])
     n_elems = int(csum[-1]) * chunk - (chunk * on.size - ne if on[-1] else 0)
-    slot_ptr, slot_blocks = thread_slots(
-        ptr, phase_blocks[keep].astype(np.int64), work.astype(np.int64), n_slots
-    )
-    return slot_ptr, slot_blocks, n_elems, n_slots
+    blocks = phase_blocks[keep].astype(np.int64)
+    return thread_slots(ptr, blocks, work.astype(np.int64), n_slots), blocks, n_elems, n_slots
 
+
+_NO_HEAT_LEVELS = np.zeros(0, dtype=np.int64)  # lazy_codes without heat levels
 
 #: heat conduction's levels reach this many above the mechanical ones (``K``): the heat limit
 #: scales as ``h^2`` and the mechanical step as ``h``, so at 25 elements per radius almost every
@@ -242,18 +243,20 @@ def _mark_block_nodes(conn, chunk_level, level, chunk, blk_elem, slot_ptr, slot_
 @njit(cache=True, parallel=True)
 def _clear_lazy(conn, chunk_level, top, chunk, heat_level, blk_elem, slot_ptr, slot_blocks,
                 n_slots, code):  # fmt: skip
-    """Clear the lazy bit (4, ``nodal.NODE_LAZY``) of the nodes of every element below level
-    ``top`` or conducting on a heat level below it; parallel over node-disjoint blocks."""
+    """Clear ``nodal.NODE_LAZY`` on the nodes of every element below level ``top`` or
+    conducting on a heat level below it (``heat_level`` empty: no heat levels); parallel over
+    node-disjoint blocks."""
+    with_heat = heat_level.shape[0] > 0
     for ph in range((slot_ptr.shape[0] - 1) // n_slots):
         for t in prange(n_slots):
             k = ph * n_slots + t
             for ib in range(slot_ptr[k], slot_ptr[k + 1]):
                 b = slot_blocks[ib]
                 for e in range(blk_elem[b], blk_elem[b + 1]):
-                    if chunk_level[e // chunk] < top or heat_level[e] < top:
+                    if chunk_level[e // chunk] < top or (with_heat and heat_level[e] < top):
                         for a in range(8):
                             nd = conn[e, a]
-                            code[nd] = code[nd] & 251
+                            code[nd] = code[nd] & NOT_LAZY
 
 
 @njit(cache=True, parallel=True)
@@ -322,9 +325,12 @@ class LevelSchedule:
         self.nodes = [np.zeros(0, dtype=np.int64)] * (levels + 1)
         self.assigned = False
         self.changed = True  # the last assignment changed a level (mechanical or heat)
-        # every block in one list per thread (lazy_codes)
+        # every block in one run per thread (lazy_codes)
         work = -(-np.diff(asm.blk_elem) // CHUNK)
-        self.all_slots = thread_slots(asm.phase_ptr, asm.phase_blocks, work, self.n_slots)
+        self.all_slots = (
+            thread_slots(asm.phase_ptr, asm.phase_blocks, work, self.n_slots),
+            asm.phase_blocks,
+        )
         # levels 1..K (index k - 1): window start positions and times
         self.x_start = [x.copy() for _ in range(levels)]
         self.t_start = np.zeros(levels)
@@ -340,7 +346,6 @@ class LevelSchedule:
         self.level_weight = np.ones(self.heat_max + 1)
         self.t_heat = np.zeros(self.heat_max + 1)
         self.face_level = None
-        self.no_heat = np.full(ne, 1 << 62, dtype=np.int64) if levels else None
         if self.heat_max:
             nf = asm.thermal.workspace.pairs.shape[0]
             self.face_level = np.zeros(nf, dtype=np.int64)
@@ -403,7 +408,7 @@ class LevelSchedule:
         if not self.changed:
             return
         code[:] = lazy_base
-        heat = self.elem_level if self.face_level is not None else self.no_heat
+        heat = self.elem_level if self.face_level is not None else _NO_HEAT_LEVELS
         _clear_lazy(self.asm.conn, self.chunk_level, self.levels, CHUNK, heat, self.asm.blk_elem,
                     *self.all_slots, self.n_slots, code)  # fmt: skip
 

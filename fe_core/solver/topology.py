@@ -81,9 +81,8 @@ def thread_slots(phase_ptr, phase_blocks, work, n_slots):
     -------
     slot_ptr : (n_phases * n_slots + 1,) int64
         The blocks of slot ``t`` of phase ``k`` are
-        ``slot_blocks[slot_ptr[k * n_slots + t]:slot_ptr[k * n_slots + t + 1]]``.
-    slot_blocks : (nb,) int64
-        ``phase_blocks`` itself: the slots of a phase are consecutive runs of its list.
+        ``phase_blocks[slot_ptr[k * n_slots + t]:slot_ptr[k * n_slots + t + 1]]`` (the slots of
+        a phase are consecutive runs of its list).
     """
     n_ph = phase_ptr.shape[0] - 1
     slot_ptr = np.empty(n_ph * n_slots + 1, dtype=np.int64)
@@ -104,4 +103,4 @@ def thread_slots(phase_ptr, phase_blocks, work, n_slots):
                 i += 1
             slot_ptr[ph * n_slots + t + 1] = i
         slot_ptr[(ph + 1) * n_slots] = b1
-    return slot_ptr, phase_blocks.copy()
+    return slot_ptr

@@ -204,7 +204,7 @@ def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS, 
     blk_elem, phase_ptr, phase_blocks = element_block_phases(conn, nodes.shape[0], block)
     # two threads' lists per phase, balanced by chunks (the engine's layout)
     work = -(-np.diff(blk_elem) // CHUNK)
-    blocks = (blk_elem, *thread_slots(phase_ptr, phase_blocks, work, 2), 2)
+    blocks = (blk_elem, thread_slots(phase_ptr, phase_blocks, work, 2), phase_blocks, 2)
     dt_elem = np.zeros(ne)
     x = nodes.copy()
     dt = 2e-11

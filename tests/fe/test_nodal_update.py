@@ -153,7 +153,7 @@ def test_runs_with_and_without_lazy_nodes_are_bitwise_the_same(max_cycles):
     out = []
     for lazy in (True, False):
         eng = _Engine(model, assemble(model), None)
-        eng.lazy_on = eng.lazy_on and lazy
+        eng.lazy.on = eng.lazy.on and lazy
         counts = []
         assign = eng._assign_levels
 

@@ -48,10 +48,10 @@ def test_thread_slots_cut_each_phase_into_runs_of_balanced_work(n_slots):
     work = rng.integers(1, 17, nb)
     phase_blocks = np.concatenate([np.sort(p) for p in np.array_split(rng.permutation(nb), 5)])
     phase_ptr = np.array([0, 8, 16, 24, 32, 40])
-    slot_ptr, slot_blocks = thread_slots(phase_ptr, phase_blocks, work, n_slots)
+    slot_ptr = thread_slots(phase_ptr, phase_blocks, work, n_slots)
+    slot_blocks = phase_blocks
     assert slot_ptr.shape == (5 * n_slots + 1,) and slot_ptr[-1] == nb
     # consecutive runs of each phase's list, in its order
-    assert np.array_equal(slot_blocks, phase_blocks)
     assert (np.diff(slot_ptr) >= 0).all()
     for ph in range(5):
         assert slot_ptr[ph * n_slots] == phase_ptr[ph]
@@ -67,6 +67,7 @@ def test_thread_slots_cut_each_phase_into_runs_of_balanced_work(n_slots):
 def test_thread_slots_split_a_skewed_phase_better_than_equal_halves():
     """Equal halves of the block list would put 17 of the 20 chunks on one thread."""
     work = np.array([8, 8, 1, 1, 1, 1])
-    slot_ptr, slot_blocks = thread_slots(np.array([0, 6]), np.arange(6), work, 2)
+    slot_blocks = np.arange(6)
+    slot_ptr = thread_slots(np.array([0, 6]), slot_blocks, work, 2)
     loads = [work[slot_blocks[slot_ptr[t] : slot_ptr[t + 1]]].sum() for t in range(2)]
     assert loads == [8, 12]
