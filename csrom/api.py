@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from csrom.feedstock import Feedstock
 from csrom.impact.bonding import BondingParameters, bonding_note, simulate
+from csrom.impact.model_setup import DEFAULT_SUBCYCLE_LEVELS
 from csrom.impact.scene import Scene, Sphere
 from csrom.impact.vcr import START, STEP, V_MAX, search_vcr
 from fe_core.errors import InputError
@@ -140,7 +141,7 @@ def critical_velocity(
     window_upper: bool = False,
     params: BondingParameters | None = None,
     progress=None,
-    subcycle_levels: int = 0,
+    subcycle_levels: int = DEFAULT_SUBCYCLE_LEVELS,
 ) -> dict:
     """Critical velocity of ``scene`` (its own velocity is ignored) by the two-analysis model.
 
@@ -167,8 +168,8 @@ def critical_velocity(
     progress : callable, optional
         ``progress(velocity, analysis, t, t_end, cycle)``.
     subcycle_levels : int
-        Element subcycling in every analysis (0: off, what the calibration used;
-        docs/performance.md).
+        Element subcycling in every analysis (default 3, what the calibration and the shipped
+        runs use; 0: single rate; docs/performance.md).
 
     Returns
     -------

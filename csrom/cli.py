@@ -22,7 +22,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         out = bench_impact(
             resolution=args.resolution,
             vcr_resolution=args.vcr_resolution,
-            subcycle_levels=args.subcycle,
+            **_subcycle_kw(args),
         )
     elif args.target == "surrogate":
         from csrom.bench.surrogate import bench_surrogate
@@ -133,7 +133,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         bonding=not args.no_bonding,
         out_dir=args.out,
         progress=_progress_printer(not args.json),
-        subcycle_levels=args.subcycle,
+        **_subcycle_kw(args),
     )
     if not args.json:
         print(file=sys.stderr)
@@ -153,7 +153,7 @@ def _cmd_vcr(args: argparse.Namespace) -> int:
         v_max=args.v_max,
         window_upper=args.window,
         progress=_progress_printer(not args.json),
-        subcycle_levels=args.subcycle,
+        **_subcycle_kw(args),
     )
     if not args.json:
         print(file=sys.stderr)
@@ -183,7 +183,7 @@ def _cmd_accuracy_cost(args: argparse.Namespace) -> int:
         progress=_progress_printer(not args.json),
         vcr=not args.skip_vcr,
         vcr_levels=None if args.vcr_levels is None else _int_list("--vcr-levels", args.vcr_levels),
-        subcycle_levels=args.subcycle,
+        **_subcycle_kw(args),
     )
     if not args.json:
         print(file=sys.stderr)
@@ -214,14 +214,19 @@ def _scene_args(p: argparse.ArgumentParser, velocity: bool) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+def _subcycle_kw(args: argparse.Namespace) -> dict:
+    """``subcycle_levels`` when ``--subcycle`` was given; else the callee's default (3)."""
+    return {} if args.subcycle is None else {"subcycle_levels": args.subcycle}
+
+
 def _subcycle_arg(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument(
         "--subcycle",
         type=int,
-        default=0,
+        default=None,
         choices=range(5),
         metavar="K",
-        help=f"element subcycling up to 2^K cycles, 0-4 (default 0: off) {what}".rstrip(),
+        help=f"element subcycling up to 2^K cycles, 0-4 (default 3; 0: single rate) {what}".rstrip(),
     )
 
 

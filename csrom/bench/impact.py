@@ -6,8 +6,9 @@ Figures (one JSON object):
   reference scene, 40 um pure-Al sphere at 600 m/s, 473 K, quarter model, at ``resolution``
   elements per radius (issue target: <= 90 s at 25 per radius on 2 cores), with its element
   count, cycles, ``ns_per_element_cycle`` (whole run, all physics and set-up included) and the
-  set-up (meshing + assembly) share; with ``subcycle_levels`` (element subcycling, off by
-  default) also the fraction of element updates it kept;
+  set-up (meshing + assembly) share; with ``subcycle_levels`` (element subcycling, 3 by
+  default as in every impact analysis; 0 for single rate) the fraction of element updates it
+  kept;
 - ``vcr_bisect_s``: a full bracket-and-bisect Vcr search of the same sphere at
   ``vcr_resolution`` (issue target: <= 15 min), with the velocities it ran, when
   ``vcr_resolution`` is given.
@@ -22,16 +23,18 @@ def bench_impact(
     resolution: int = 25,
     vcr_resolution: int | None = None,
     threads: int | None = None,
-    subcycle_levels: int = 0,
+    subcycle_levels: int | None = None,
 ) -> dict:
     """Time the reference impact (and optionally a Vcr search); see the module docstring."""
     import numba
 
     from csrom.api import critical_velocity
-    from csrom.impact.model_setup import build_model
+    from csrom.impact.model_setup import DEFAULT_SUBCYCLE_LEVELS, build_model
     from csrom.impact.scene import Scene
     from fe_core.solver.explicit import run
 
+    if subcycle_levels is None:
+        subcycle_levels = DEFAULT_SUBCYCLE_LEVELS
     if threads is not None:
         numba.set_num_threads(int(threads))
     scene = Scene(diameter=40e-6, velocity=600.0, particle_temperature=473.0, resolution=resolution)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 
 from csrom.impact.bonding import simulate
+from csrom.impact.model_setup import DEFAULT_SUBCYCLE_LEVELS
 from csrom.impact.scene import Scene
 from fe_core.errors import InputError
 
@@ -23,7 +24,7 @@ def accuracy_cost(
     progress=None,
     vcr: bool = True,
     vcr_levels: list[int] | None = None,
-    subcycle_levels: int = 0,
+    subcycle_levels: int = DEFAULT_SUBCYCLE_LEVELS,
 ) -> dict:
     """Run the accuracy-cost study (module docstring).
 
@@ -45,8 +46,7 @@ def accuracy_cost(
         Levels that get a Vcr search (default: all); the others report DR and cost only. Each
         search starts its bisection at the previous level's Vcr.
     subcycle_levels : int
-        Element subcycling in every run (0: off; docs/performance.md): the same table at a
-        fraction of the wall time.
+        Element subcycling in every run (default 3; 0: single rate; docs/performance.md).
 
     Returns
     -------

@@ -28,6 +28,7 @@ import numpy as np
 
 from csrom.impact.metrics import deformation_metrics, energy_summary
 from csrom.impact.model_setup import (
+    DEFAULT_SUBCYCLE_LEVELS,
     build_model,
     particle_surface_elements,
     particle_surface_faces,
@@ -222,7 +223,7 @@ def simulate(
     params: BondingParameters | None = None,
     out_dir: str | Path | None = None,
     progress=None,
-    subcycle_levels: int = 0,
+    subcycle_levels: int = DEFAULT_SUBCYCLE_LEVELS,
 ) -> dict:
     """Simulate one particle impact; return its outcome and deformation (plain data).
 
@@ -238,7 +239,8 @@ def simulate(
     progress : callable, optional
         ``progress(analysis_name, t, t_end, cycle)``.
     subcycle_levels : int
-        Element subcycling in every analysis (``csrom.impact.model_setup.build_model``; 0: off).
+        Element subcycling in every analysis (``csrom.impact.model_setup.build_model``; default
+        3, 0: single rate).
 
     Raises
     ------

@@ -32,6 +32,12 @@ from fe_core.solver.model import Body, ContactPair, FixedFace, Model, SolverOpti
 #: default simulated time in units of D / v: the particle has stopped and any elastic rebound
 #: has separated it from the substrate (measured: kinetic energy minimum near 0.5 D / v)
 END_TIME_FACTOR = 1.0
+#: element subcycling of impact analyses (``SolverOptions.subcycle_levels``): chunks of elements
+#: whose own stable step allows it are updated every 2, 4 or 8 cycles. It moves DR by -0.2 %,
+#: crater depth by +0.3 % and the peak temperature by < 0.5 K at 8 and 16 elements per radius,
+#: well inside the mesh error, for a third to a fifth of the element updates (docs/performance.md,
+#: "Element subcycling"); 0 gives the single-rate scheme (physics version 1 used it).
+DEFAULT_SUBCYCLE_LEVELS = 3
 #: mesh quality accepted by the set-up (tet-subdivided shapes reach ~0.11; graded substrates
 #: reach an aspect ratio of ~13 at 25 elements per radius, docs/meshing.md)
 MIN_SCALED_JACOBIAN = 0.1
@@ -102,7 +108,7 @@ def build_model(
     displacement_at_failure: float | None = None,
     damage_length: float | None = None,
     tie_ratio: int | None = SUBSTRATE_TIE_RATIO,
-    subcycle_levels: int = 0,
+    subcycle_levels: int = DEFAULT_SUBCYCLE_LEVELS,
 ) -> tuple[Model, ModelInfo]:
     """The fe_core model of ``scene`` for one analysis.
 
@@ -130,9 +136,10 @@ def build_model(
         Multiplies the scene's end time (the cohesive analysis runs longer, until its outcome
         is decided).
     subcycle_levels : int
-        Element subcycling up to ``2^subcycle_levels`` (``SolverOptions.subcycle_levels``; 0,
-        the default and what every shipped run used: off). ``docs/performance.md`` gives its
-        speed-up and how much it moves DR, crater depth and rebound.
+        Element subcycling up to ``2^subcycle_levels`` cycles (``SolverOptions.subcycle_levels``;
+        default ``DEFAULT_SUBCYCLE_LEVELS`` = 3, what the shipped runs of physics version 2 used;
+        0: single rate). ``docs/performance.md`` gives its speed-up and how much it moves DR,
+        crater depth and rebound.
     """
     part = model_part(scene)
     d = scene.diameter
