@@ -236,14 +236,29 @@ def _s6(w, r, j):
 
 
 @njit(cache=True)
-def chunk_tables(w, e0, nc, elem_mat, params, tab_t, tab_v, tab_n):
-    """G(T_n) and cp(T_n) of the columns whose material has temperature tables (rows R_G, R_CP)."""
+def chunk_tables(w, e0, nc, elem_mat, params, tab_t, tab_v, tab_n, tab_cache):
+    """G(T_n) and cp(T_n) of the columns whose material has temperature tables (rows R_G, R_CP).
+
+    ``tab_cache`` (ne, 3) holds each element's last (T, G, cp): most elements of an impact
+    (the elastic far field) keep their temperature for many updates, and a repeated T gives
+    the same values as the lookup, to the bit. A NaN temperature never matches and is looked
+    up (the point functions then flag it).
+    """
     for j in range(nc):
-        m = elem_mat[e0 + j]
+        e = e0 + j
+        t = w[R_T0, j]
+        if tab_cache[e, 0] == t:
+            w[R_G, j] = tab_cache[e, 1]
+            w[R_CP, j] = tab_cache[e, 2]
+            continue
+        m = elem_mat[e]
         if params[m, P_HAS_G_TABLE] != 0.0:
-            w[R_G, j] = _interp_table_inline(tab_t, tab_v, tab_n, m, TAB_G, w[R_T0, j])
+            w[R_G, j] = _interp_table_inline(tab_t, tab_v, tab_n, m, TAB_G, t)
         if params[m, P_HAS_CP_TABLE] != 0.0:
-            w[R_CP, j] = _interp_table_inline(tab_t, tab_v, tab_n, m, TAB_CP, w[R_T0, j])
+            w[R_CP, j] = _interp_table_inline(tab_t, tab_v, tab_n, m, TAB_CP, t)
+        tab_cache[e, 0] = t
+        tab_cache[e, 1] = w[R_G, j]
+        tab_cache[e, 2] = w[R_CP, j]
 
 
 @njit(cache=True)

@@ -109,9 +109,9 @@ N_OPT = 5
 @njit(cache=True, parallel=True, error_model="numpy", fastmath={"contract"})
 def element_pass(
     x, v, conn, dt, opts, do_damage,
-    elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n,
-    s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc, l_char,
-    e_hg, e_visc, e_plastic, blk_elem, phase_ptr, phase_blocks, n_slots, chunk_level, level,
+    elem_mat, elem_mass, params, tab_t, tab_v, tab_n, tab_cache, dmg_theta, dmg_eps_lo,
+    dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg, hg_q, hg_f, q_visc,
+    l_char, e_hg, e_visc, e_plastic, blk_elem, phase_ptr, phase_blocks, n_slots, chunk_level, level,
     clear_f, f, dt_elem,
 ):
     """Update every element from t_n to t_{n+1} and compute its nodal forces.
@@ -134,6 +134,10 @@ def element_pass(
         Material row of each element in the packed material arrays.
     elem_mass : (ne,) float64
         Element mass (kg), constant.
+    params, tab_t, tab_v, tab_n : packed materials (``fe_core.materials.packing``)
+    tab_cache : (ne, 3) float64
+        Each element's last temperature-table lookup (T, G, cp), in/out
+        (``fe_core.solver.state.new_tab_cache``; ``hex8_chunk_material.chunk_tables``).
     s : (ne, 6) float64
         In: deviatoric stress at t_n; out: at t_{n+1} (undamaged) (Pa).
     p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg : (ne,) float64
@@ -186,16 +190,17 @@ def element_pass(
             if phase_ptr[k + 1] > phase_ptr[k]:
                 _slot(phase_blocks, phase_ptr[k], phase_ptr[k + 1], blk_elem, chunk_level, level,
                       x, v, conn, dt, do_damage, q1, q2, c_stiff, c_visc, hg_plastic, hg_on,
-                      elem_mat, elem_mass, params, tab_t, tab_v, tab_n, dmg_theta, dmg_eps_lo,
-                      dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp, omega, dmg,
-                      hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem)
+                      elem_mat, elem_mass, params, tab_t, tab_v, tab_n, tab_cache, dmg_theta,
+                      dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp,
+                      omega, dmg, hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f,
+                      dt_elem)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _slot(blocks, i0, i1, blk_elem, chunk_level, level, x, v, conn, dt, do_damage, q1, q2,
           c_stiff, c_visc, hg_plastic, hg_on, elem_mat, elem_mass, params, tab_t, tab_v, tab_n,
-          dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p, temp,
-          omega, dmg, hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem):
+          tab_cache, dmg_theta, dmg_eps_lo, dmg_eps_hi, dmg_n, s, p, e_int, vol, eps_p, epsdot_p,
+          temp, omega, dmg, hg_q, hg_f, q_visc, l_char, e_hg, e_visc, e_plastic, f, dt_elem):
     """The chunks at ``level`` of the blocks ``blocks[i0:i1]``, their forces added into ``f``.
 
     A called function, not inlined into the parallel loop (numba 0.68's inliner rejects the call
@@ -214,7 +219,7 @@ def _slot(blocks, i0, i1, blk_elem, chunk_level, level, x, v, conn, dt, do_damag
             tables = _gather(w, e0, nc, hg_on, x, v, conn, elem_mat, elem_mass, params, s, p,
                              e_int, vol, eps_p, temp, dmg, hg_q, hg_f, q_visc)
             if tables:
-                chunk_tables(w, e0, nc, elem_mat, params, tab_t, tab_v, tab_n)
+                chunk_tables(w, e0, nc, elem_mat, params, tab_t, tab_v, tab_n, tab_cache)
             chunk_kinematics(w, dt)
             if hg_on:
                 chunk_v23(w)

@@ -163,10 +163,10 @@ class _Engine:
             self.f_clean = False
         element_pass(
             self.x, v, asm.conn, dt, self.opts, asm.do_damage, asm.elem_mat, asm.elem_mass,
-            mat.params, mat.tab_t, mat.tab_v, mat.tab_n, mat.dmg_theta, mat.dmg_eps_lo,
-            mat.dmg_eps_hi, mat.dmg_n, st.s, st.p, st.e_int, st.vol, st.eps_p, st.epsdot_p,
-            st.temp, st.omega, st.dmg, st.hg_q, st.hg_f, st.q_visc, st.l_char, st.e_hg,
-            st.e_visc, st.e_plastic, asm.blk_elem, phase_ptr, phase_blocks, n_slots,
+            mat.params, mat.tab_t, mat.tab_v, mat.tab_n, st.tab_cache, mat.dmg_theta,
+            mat.dmg_eps_lo, mat.dmg_eps_hi, mat.dmg_n, st.s, st.p, st.e_int, st.vol, st.eps_p,
+            st.epsdot_p, st.temp, st.omega, st.dmg, st.hg_q, st.hg_f, st.q_visc, st.l_char,
+            st.e_hg, st.e_visc, st.e_plastic, asm.blk_elem, phase_ptr, phase_blocks, n_slots,
             self.sched.chunk_level, level, clear_f, f, self.dt_elem,
         )  # fmt: skip
 

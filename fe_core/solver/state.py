@@ -7,6 +7,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+def new_tab_cache(ne: int) -> np.ndarray:
+    """Empty temperature-table cache of ``ne`` elements, (ne, 3): every first lookup misses."""
+    c = np.zeros((ne, 3))
+    c[:, 0] = np.nan
+    return c
+
+
 @dataclass
 class ElementState:
     """Per-element state (ne rows). Stress is the undamaged deviator; SDEG in ``dmg``."""
@@ -27,6 +34,13 @@ class ElementState:
     e_hg: np.ndarray  # (ne,) hourglass work (J)
     e_visc: np.ndarray  # (ne,) bulk-viscous work (J)
     e_plastic: np.ndarray  # (ne,) plastic dissipation (J)
+    #: (ne, 3) temperature-table cache: (T, G(T), cp(T)) of the last lookup, T = NaN before the
+    #: first (``hex8_chunk_material.chunk_tables``)
+    tab_cache: np.ndarray = None
+
+    def __post_init__(self):
+        if self.tab_cache is None:
+            self.tab_cache = new_tab_cache(self.temp.shape[0])
 
     @classmethod
     def initial(cls, vol0: np.ndarray, temp0: np.ndarray) -> ElementState:

@@ -71,7 +71,8 @@ class ElementDriver:
         m, st = self.mats, self.st
         element_pass(
             self.x, v, self.conn, dt, self.opts, self.damage, self.elem_mat, self.mass,
-            m.params, m.tab_t, m.tab_v, m.tab_n, m.dmg_theta, m.dmg_eps_lo, m.dmg_eps_hi, m.dmg_n,
+            m.params, m.tab_t, m.tab_v, m.tab_n, st.tab_cache, m.dmg_theta, m.dmg_eps_lo,
+            m.dmg_eps_hi, m.dmg_n,
             st.s, st.p, st.e_int, st.vol, st.eps_p, st.epsdot_p, st.temp, st.omega, st.dmg,
             st.hg_q, st.hg_f, st.q_visc, st.l_char, st.e_hg, st.e_visc, st.e_plastic, *self.blocks, 1,
             self.chunk_level, 0, True, self.f, self.dt_elem,

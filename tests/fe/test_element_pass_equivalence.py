@@ -210,10 +210,12 @@ def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS, 
     dt = 2e-11
     for _ in range(cycles):
         x += dt * v
+        tables = (mats.tab_t, mats.tab_v, mats.tab_n)
+        if kernel is element_pass:
+            tables += (st.tab_cache,)
         args = (x, v, conn, dt, opts, damage, np.zeros(ne, dtype=np.int64),
-                material.density * vol0, mats.params, mats.tab_t, mats.tab_v, mats.tab_n,
-                mats.dmg_theta, mats.dmg_eps_lo, mats.dmg_eps_hi, mats.dmg_n, st.s, st.p,
-                st.e_int, st.vol, st.eps_p, st.epsdot_p, st.temp, st.omega, st.dmg, st.hg_q,
+                material.density * vol0, mats.params, *tables, mats.dmg_theta, mats.dmg_eps_lo,
+                mats.dmg_eps_hi, mats.dmg_n, st.s, st.p, st.e_int, st.vol, st.eps_p, st.epsdot_p, st.temp, st.omega, st.dmg, st.hg_q,
                 st.hg_f, st.q_visc, st.l_char, st.e_hg, st.e_visc, st.e_plastic)
         if kernel is _reference_pass:
             kernel(*args, f_elem, dt_elem)
@@ -318,3 +320,44 @@ def test_plastic_material_below_yield_matches_per_element_pass():
     for name, a in ref.items():
         scale = np.abs(a).max()
         assert np.abs(new[name] - a).max() <= 1e-10 * scale, name
+
+
+def test_table_cache_gives_the_lookups_values():
+    """``chunk_tables`` reuses an element's last (T, G, cp) when T repeats, to the bit of a
+    fresh lookup, and looks up again when T changes or is NaN."""
+    from fe_core.element.hex8_chunk import N_ROWS, R_CP, R_G, R_T0
+    from fe_core.element.hex8_chunk_material import chunk_tables
+    from fe_core.solver.state import new_tab_cache
+
+    mats = pack_materials([pure_aluminium(), elastic_aluminium()])
+    nc, ne, e0 = 20, 24, 2
+    elem_mat = np.zeros(ne, dtype=np.int64)
+    elem_mat[::3] = 1  # a mixed chunk: the second material has no tables
+    cache = new_tab_cache(ne)
+    rng = np.random.default_rng(5)
+    t = rng.uniform(250.0, 950.0, nc)  # beyond the G table's end too (extrapolated)
+    t[8] = np.nan  # an aluminium element
+
+    def tables(temps, cache):
+        w = np.zeros((N_ROWS, CHUNK))
+        w[R_T0, :nc] = temps
+        w[R_G, :nc] = mats.params[elem_mat[e0 : e0 + nc], P_G0]
+        w[R_CP, :nc] = mats.params[elem_mat[e0 : e0 + nc], P_CP]
+        chunk_tables(w, e0, nc, elem_mat, mats.params, mats.tab_t, mats.tab_v, mats.tab_n, cache)
+        return np.concatenate([w[R_G, :nc], w[R_CP, :nc]])
+
+    def fresh(temps):
+        return tables(temps, new_tab_cache(ne))
+
+    first = tables(t, cache)
+    assert np.array_equal(first, fresh(t), equal_nan=True)
+    alu = elem_mat[e0 : e0 + nc] == 0
+    g_ref = [interp_table(mats.tab_t, mats.tab_v, mats.tab_n, 0, TAB_G, x) for x in t[alu]]
+    np.testing.assert_allclose(first[:nc][alu], g_ref, rtol=1e-14)
+    assert np.isnan(cache[:e0, 0]).all() and np.isnan(cache[e0 + nc :, 0]).all()  # untouched
+    t2 = t.copy()
+    t2[::2] += 37.0  # half the elements heat, half keep T (cache hits)
+    again = tables(t2, cache)
+    assert np.array_equal(again, fresh(t2), equal_nan=True)
+    assert not np.array_equal(again, first, equal_nan=True)
+    assert np.isnan(again[8]) and np.isnan(again[nc + 8])  # NaN is never taken from the cache
