@@ -58,7 +58,9 @@ def training_rows(results: pd.DataFrame, output: str, resolution: int | None = N
     Returns
     -------
     rows : DataFrame
-        The selected rows (finite target, one fidelity).
+        The selected rows (finite target, the current physics version
+        ``csrom.campaign.version.PHYSICS_VERSION`` where ``code_version`` names one, one
+        fidelity).
     resolution : int or None
         Their mesh resolution (the most common one, ties to the finer, unless given).
     notes : list of str
@@ -76,6 +78,21 @@ def training_rows(results: pd.DataFrame, output: str, resolution: int | None = N
     if (~finite).any():
         notes.append(f"{int((~finite).sum())} rows without a finite {spec.column} left out")
     rows = rows[finite]
+    if "code_version" in rows.columns and len(rows):
+        # FE runs of another physics version are other numbers for the same inputs: a store
+        # keeps them after a version bump (their keys differ), but a fit must not mix them in
+        from csrom.campaign.version import PHYSICS_VERSION
+
+        cv = rows["code_version"].astype(str)
+        other = cv.str.contains("+physics", regex=False) & ~cv.str.endswith(
+            f"+physics{PHYSICS_VERSION}"
+        )
+        if other.any():
+            notes.append(
+                f"{int(other.sum())} rows of another physics version than {PHYSICS_VERSION} "
+                "left out"
+            )
+            rows = rows[~other.to_numpy()]
     if "resolution" in rows.columns and len(rows):
         res = rows["resolution"]
         if resolution is None:

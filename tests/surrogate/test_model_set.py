@@ -50,6 +50,21 @@ def test_categories_and_fidelity(results):
     assert "only 2 FE runs" in r.reasons[0][0]
 
 
+def test_runs_of_another_physics_version_are_left_out(results):
+    from csrom.campaign.version import PHYSICS_VERSION, code_version
+
+    cur = results[results.output == "dr"].copy()
+    cur["code_version"] = code_version()
+    old = cur.head(5).copy()
+    old["code_version"] = "0.1.0+physics0"
+    old["dr"] = old["dr"] * 1.5  # other numbers for the same inputs
+    rows, _, notes = training_rows(pd.concat([cur, old], ignore_index=True), "dr")
+    assert len(rows) == len(cur) and (rows["code_version"] == code_version()).all()
+    assert any(f"another physics version than {PHYSICS_VERSION}" in n for n in notes)
+    rows, _, notes = training_rows(cur, "dr")
+    assert len(rows) == len(cur) and not any("physics" in n for n in notes)
+
+
 def test_missing_columns_error(results):
     with pytest.raises(InputError) as e:
         SurrogateSet().fit(results.drop(columns=["diameter_um"]))
