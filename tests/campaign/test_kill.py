@@ -79,6 +79,11 @@ def test_sigkill_then_resume(tmp_path):
     finished_before = {k for k, s in killed.items() if s == "done"}
     assert finished_before and "running" in killed.values()
     mtimes = {k: result_path(root, "dr", k).stat().st_mtime_ns for k in finished_before}
+    # a run killed after its result file was in place but before the manifest said so is
+    # recovered as done, not run again (its file is kept whole); the others run once more
+    rerun = {
+        k for k, s in killed.items() if s == "running" and not result_path(root, "dr", k).is_file()
+    }
 
     second = subprocess.run(
         _command(root), cwd=REPO, env=_env(), capture_output=True, text=True, timeout=300
@@ -94,7 +99,8 @@ def test_sigkill_then_resume(tmp_path):
     attempts = dict(conn.execute("SELECT key, attempts FROM runs").fetchall())
     conn.close()
     assert all(attempts[k] == 1 for k in finished_before)
-    assert sum(attempts.values()) == 3 + sum(1 for s in killed.values() if s == "running")
+    assert sum(attempts.values()) == 3 + len(rerun)
+    assert all(attempts[k] == 2 for k in rerun)
     df = load_results(root)
     assert len(df) == 3 and df["key"].is_unique and df["dr"].notna().all()
     # one worker on this machine: numba threads = cores // 1
