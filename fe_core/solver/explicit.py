@@ -19,6 +19,7 @@ from __future__ import annotations
 import time as _time
 from collections.abc import Callable
 
+import numba
 import numpy as np
 
 from fe_core.contact.tie import system_masses, tie_gather, tie_scatter
@@ -161,6 +162,9 @@ class _Engine:
         if f is None:
             f = self.f
             self.f_clean = False
+        # the phase's slots handed out one at a time (numba's dynamic schedule), so that a
+        # thread slowed by other work on its core takes fewer (topology.SLOTS_PER_THREAD)
+        chunk = numba.set_parallel_chunksize(1)
         element_pass(
             self.x, v, asm.conn, dt, self.opts, asm.do_damage, asm.elem_mat, asm.elem_mass,
             mat.params, mat.tab_t, mat.tab_v, mat.tab_n, st.tab_cache, mat.dmg_theta,
@@ -169,6 +173,7 @@ class _Engine:
             st.e_hg, st.e_visc, st.e_plastic, asm.blk_elem, phase_ptr, phase_blocks, n_slots,
             self.sched.chunk_level, level, clear_f, f, self.dt_elem,
         )  # fmt: skip
+        numba.set_parallel_chunksize(chunk)
 
     def _assign_levels(self, dt: float) -> None:
         o = self.model.options

@@ -37,7 +37,7 @@ from numba import njit, prange
 
 from fe_core.element.hex8_chunk import CHUNK
 from fe_core.solver.nodal import NOT_LAZY
-from fe_core.solver.topology import thread_slots
+from fe_core.solver.topology import slots_for_threads, thread_slots
 from fe_core.thermal.conduction import level_order
 
 
@@ -316,7 +316,7 @@ class LevelSchedule:
         # per level: the element pass's phases split among the threads (level_phases), and the
         # nodes of its elements (level 0: every node, an empty list); every chunk on level 0
         # until assign
-        self.n_slots = numba.get_num_threads()
+        self.n_slots = slots_for_threads(numba.get_num_threads())
         self.phases = [
             level_phases(self.chunk_level, k, asm.blk_elem, asm.phase_ptr, asm.phase_blocks,
                          CHUNK, self.n_slots)

@@ -53,6 +53,16 @@ def element_block_phases(
     return blk_elem, phase_ptr, phase_blocks
 
 
+#: slots (contiguous runs of a phase's blocks) per thread in the element pass, which hands them
+#: out dynamically: a thread slowed by other work on its core takes fewer
+SLOTS_PER_THREAD = 4
+
+
+def slots_for_threads(threads: int) -> int:
+    """Slots per phase of the element pass for ``threads`` threads (1 for one thread)."""
+    return 1 if threads <= 1 else SLOTS_PER_THREAD * threads
+
+
 @njit(cache=True)
 def thread_slots(phase_ptr, phase_blocks, work, n_slots):
     """Each phase's blocks split among ``n_slots`` threads with balanced work.
@@ -60,13 +70,16 @@ def thread_slots(phase_ptr, phase_blocks, work, n_slots):
     The element pass runs a phase's blocks in parallel, and numba's static schedule hands each
     thread an equal share of the loop's iterations. When the blocks differ in work (a
     subcycling level holds a few chunks of some blocks and all of others) equal shares can leave
-    one thread waiting for the other. Here every slot is one thread's list: the phase's blocks,
-    in their order, are cut into ``n_slots`` contiguous runs of about equal work (a block goes
+    one thread waiting for the other. Here the phase's blocks, in their order, are cut into
+    ``n_slots`` contiguous runs of about equal work (a block goes
     to the slot its work's midpoint falls in, so no slot exceeds an equal share by more than
     one block). Contiguous, not interleaved: a thread then keeps the same region of the mesh,
     and of the nodal arrays, from one phase to the next (interleaved lists moved the nodes'
     cache lines between the cores at every phase). The blocks of one phase share no node, so
-    the split does not change the forces.
+    the split does not change the forces. The engine makes ``slots_for_threads`` slots
+    (``SLOTS_PER_THREAD`` per thread) and has numba hand them out one at a time
+    (``set_parallel_chunksize(1)``), so a thread slowed by other work on its core (a shared
+    virtual CPU) takes fewer instead of holding up the phase.
 
     Parameters
     ----------
@@ -75,7 +88,7 @@ def thread_slots(phase_ptr, phase_blocks, work, n_slots):
     work : (n_blocks,) int64
         Work of each block (its chunks to update), indexed by block id.
     n_slots : int
-        Threads (>= 1).
+        Runs per phase (>= 1).
 
     Returns
     -------

@@ -46,7 +46,7 @@ from fe_core.materials.packing import (
 from fe_core.materials.tables import interp_table
 from fe_core.mesh.hexmesh import HexMesh, element_volumes
 from fe_core.solver.state import ElementState
-from fe_core.solver.topology import element_block_phases, thread_slots
+from fe_core.solver.topology import element_block_phases, slots_for_threads, thread_slots
 from tests.fe.helpers import grid
 
 
@@ -183,7 +183,8 @@ FIELDS = ("s", "p", "e_int", "vol", "eps_p", "epsdot_p", "temp", "omega", "dmg",
           "q_visc", "l_char", "e_hg", "e_visc", "e_plastic")
 
 
-def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS, v_scale=1.0):
+def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS, v_scale=1.0,
+         slots=2):  # fmt: skip
     rng = np.random.default_rng(seed)
     h = 1e-6
     nodes, conn = grid(n, n, n, n * h, n * h, n * h)
@@ -204,7 +205,7 @@ def _run(kernel, material, n, cycles, damage, hg, seed=3, block=BLOCK_ELEMENTS, 
     blk_elem, phase_ptr, phase_blocks = element_block_phases(conn, nodes.shape[0], block)
     # two threads' lists per phase, balanced by chunks (the engine's layout)
     work = -(-np.diff(blk_elem) // CHUNK)
-    blocks = (blk_elem, thread_slots(phase_ptr, phase_blocks, work, 2), phase_blocks, 2)
+    blocks = (blk_elem, thread_slots(phase_ptr, phase_blocks, work, slots), phase_blocks, slots)
     dt_elem = np.zeros(ne)
     x = nodes.copy()
     dt = 2e-11
@@ -307,6 +308,15 @@ def test_forces_independent_of_blocks_and_threads():
         numba.set_num_threads(threads)
     for name, a in small.items():
         assert np.array_equal(one[name], a), name
+    # the engine's layout: more slots than threads, handed out dynamically (chunk size 1)
+    chunk = numba.set_parallel_chunksize(1)
+    try:
+        dyn = _run(element_pass, material, 12, 5, False, (0.05, 0.05), block=64,
+                   slots=slots_for_threads(2))  # fmt: skip
+    finally:
+        numba.set_parallel_chunksize(chunk)
+    for name, a in small.items():
+        assert np.array_equal(dyn[name], a), name
 
 
 def test_plastic_material_below_yield_matches_per_element_pass():

@@ -71,3 +71,10 @@ def test_thread_slots_split_a_skewed_phase_better_than_equal_halves():
     slot_ptr = thread_slots(np.array([0, 6]), slot_blocks, work, 2)
     loads = [work[slot_blocks[slot_ptr[t] : slot_ptr[t + 1]]].sum() for t in range(2)]
     assert loads == [8, 12]
+
+
+def test_slots_for_threads():
+    from fe_core.solver.topology import SLOTS_PER_THREAD, slots_for_threads
+
+    assert slots_for_threads(1) == 1
+    assert slots_for_threads(2) == 2 * SLOTS_PER_THREAD
