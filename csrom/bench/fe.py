@@ -16,7 +16,9 @@ Figures (printed as one JSON object):
 
 Every figure is the median over the timed cycles of the time of one cycle (``statistic``): on a
 shared machine a few cycles are slowed by other work, and the mean of 30 cycles moved by 30 %
-between consecutive runs where the median moves by a few.
+between consecutive runs where the median moves by a few. The configurations are timed in
+turns (``ROUNDS`` rounds of ``cycles / ROUNDS`` cycles each), so that the extra cost of a module
+is a difference at the same moments, not between two stretches of a drifting machine.
 """
 
 from __future__ import annotations
@@ -33,6 +35,9 @@ from fe_core.solver.explicit import _Engine
 from fe_core.solver.model import Body, ContactPair, FixedFace, Model, SolverOptions, SymmetryPlane
 from fe_core.solver.nodal import close_step, half_kick_drift
 from fe_core.solver.setup import assemble
+
+#: turns in which the configurations are timed (``_interleaved``)
+ROUNDS = 3
 
 
 def _compression_model(n_side: int, material, damage: bool = False) -> Model:
@@ -75,38 +80,56 @@ def _cycle(engine: _Engine, dt: float) -> tuple[float, float, float, float]:
     return dt_next, t1 - t0, t2 - t1, time.perf_counter() - t0
 
 
-def _time_cycles(engine: _Engine, cycles: int, warmup: int, dt: float | None = None):
-    """Advance ``engine`` by ``warmup`` then ``cycles`` cycles (from its start, or from step
-    ``dt`` of a cycle already begun); return the median over the timed cycles of (s per cycle
-    total, s per cycle in the element pass, s per cycle in contact) and the next step."""
-    if dt is None:
-        dt = _start(engine)
-    t_all, t_el, t_c = [], [], []
-    for k in range(warmup + cycles):
+def _run_cycles(engine: _Engine, n: int, dt: float) -> tuple[list, float]:
+    """``n`` cycles of ``engine`` from step ``dt``: their (element pass, contact, whole cycle)
+    times (s) and the next step."""
+    times = []
+    for _ in range(n):
         dt, te, tc, tt = _cycle(engine, dt)
-        if k >= warmup:
-            t_all.append(tt)
-            t_el.append(te)
-            t_c.append(tc)
-    return float(np.median(t_all)), float(np.median(t_el)), float(np.median(t_c)), dt
+        times.append((te, tc, tt))
+    return times, dt
 
 
-def _block_cost(n_side: int, material, cycles: int, threads: int, damage=False) -> dict:
-    numba.set_num_threads(threads)
+def _interleaved(cases: list, cycles: int, rounds: int, warmup: int) -> list[dict]:
+    """Time several (engine, threads) cases in turns: each engine is started and warmed up by
+    ``warmup`` cycles, then every case runs ``cycles // rounds`` cycles per round, the cases one
+    after another. A drift of the machine's speed during the benchmark (this one drifts by up to
+    30 % over minutes) then falls on every case alike, and differences between cases (the extra
+    cost of a module) are not differences between two moments. Returns, per case, the medians
+    over its timed cycles of the whole cycle, the element pass and the contact (s)."""
+    dt = {}
+    for eng, threads in cases:
+        if id(eng) not in dt:
+            numba.set_num_threads(threads)
+            _, dt[id(eng)] = _run_cycles(eng, warmup, _start(eng))
+    samples = [[] for _ in cases]
+    per_round = max(1, cycles // rounds)
+    for _ in range(rounds):
+        for k, (eng, threads) in enumerate(cases):
+            numba.set_num_threads(threads)
+            times, dt[id(eng)] = _run_cycles(eng, per_round, dt[id(eng)])
+            samples[k] += times
+    out = []
+    for t in samples:
+        a = np.asarray(t)
+        out.append(
+            {
+                "total": float(np.median(a[:, 2])),
+                "element_pass": float(np.median(a[:, 0])),
+                "contact": float(np.median(a[:, 1])),
+            }
+        )
+    return out
+
+
+def _block_engine(n_side: int, material, damage: bool = False) -> _Engine:
     model = _compression_model(n_side, material, damage)
     eng = _Engine(model, assemble(model), None)
     # Uniform compression v_z = -v0 z / H: every element strains at the same rate, so the whole
     # block yields within a few cycles (the timed cycles are plastic, not elastic).
     z = eng.x[:, 2]
     eng.v[:, 2] = -200.0 * z / z.max()
-    per_cycle, per_elem_pass, _, _ = _time_cycles(eng, cycles, warmup=20)
-    ne = eng.asm.n_elements
-    return {
-        "ns_total": per_cycle / ne * 1e9,
-        "ns_element_pass": per_elem_pass / ne * 1e9,
-        "plastic_fraction": float(np.mean(eng.st.epsdot_p > 0.0)),
-        "elements": ne,
-    }
+    return eng
 
 
 def _impact_model(resolution: int, friction_heating: bool) -> Model:
@@ -129,21 +152,13 @@ def _impact_model(resolution: int, friction_heating: bool) -> Model:
     )
 
 
-def _contact_cost(resolution: int, cycles: int, friction_heating: bool) -> dict:
-    numba.set_num_threads(2)
+def _contact_engine(resolution: int, friction_heating: bool) -> _Engine:
     model = _impact_model(resolution, friction_heating)
-    eng = _Engine(model, assemble(model), None)
-    # Advance into contact first so the timed cycles have an active interface.
-    *_, dt = _time_cycles(eng, 5, warmup=40)
-    _, t_e, t_c, _ = _time_cycles(eng, cycles, warmup=0, dt=dt)
-    slaves = sum(cp.slave_nodes.shape[0] for cp in eng.asm.contact_passes)
-    return {
-        "contact_ns_per_node_cycle": t_c / slaves * 1e9,
-        "contact_fraction_of_element_cost": t_c / t_e,
-        "impact_elements": eng.asm.n_elements,
-        "impact_slave_nodes": slaves,
-        "active_contact_force_N": eng.contact_force,
-    }
+    return _Engine(model, assemble(model), None)
+
+
+def _slaves(engine: _Engine) -> int:
+    return sum(cp.slave_nodes.shape[0] for cp in engine.asm.contact_passes)
 
 
 def run_fe_benchmark(
@@ -154,37 +169,54 @@ def run_fe_benchmark(
     al = pure_aluminium()
     al_const = al.with_(shear_modulus_table=None, specific_heat_table=None, density_table=None)
     threads_avail = numba.config.NUMBA_NUM_THREADS
+    two_threads = min(2, threads_avail)
     t_start = time.perf_counter()
-    # Compile every kernel on a small model first so that timings exclude JIT compilation.
-    _block_cost(6, al_const, 3, 1)
-    _block_cost(6, al, 3, 1, damage=True)
-    one = _block_cost(n_side, al_const, cycles, 1)
-    two = _block_cost(n_side, al_const, cycles, min(2, threads_avail))
-    tables = _block_cost(n_side, al, cycles, min(2, threads_avail))
-    dmg = _block_cost(n_side, al, cycles, min(2, threads_avail), damage=True)
-    _contact_cost(6, 2, True)
-    c_off = _contact_cost(impact_resolution, cycles, friction_heating=False)
-    c_on = _contact_cost(impact_resolution, cycles, friction_heating=True)
+    # Compile every kernel on small models first so that timings exclude JIT compilation.
+    _interleaved([(_block_engine(6, al_const), 1), (_block_engine(6, al, True), 1)], 2, 1, 2)
+    _interleaved([(_contact_engine(6, True), two_threads)], 2, 1, 2)
+    e_const = _block_engine(n_side, al_const)
+    one, two, tables, dmg = _interleaved(
+        [
+            (e_const, 1),
+            (e_const, two_threads),
+            (_block_engine(n_side, al), two_threads),
+            (_block_engine(n_side, al, damage=True), two_threads),
+        ],
+        cycles,
+        ROUNDS,
+        warmup=20,
+    )
+    c_eng = _contact_engine(impact_resolution, friction_heating=False)
+    # warm-up into contact first, so that the timed cycles have an active interface
+    c_off, c_on = _interleaved(
+        [(c_eng, two_threads), (_contact_engine(impact_resolution, True), two_threads)],
+        cycles,
+        ROUNDS,
+        warmup=40,
+    )
     numba.set_num_threads(threads_avail)
+    ne = e_const.asm.n_elements
+    slaves = _slaves(c_eng)
+    plastic = float(np.mean(e_const.st.epsdot_p > 0.0))
     return {
-        "elements": one["elements"],
+        "elements": ne,
         "cycles": cycles,
-        "statistic": "median over the timed cycles",
+        "statistic": f"median over the timed cycles, configurations timed in {ROUNDS} turns",
         "threads_available": threads_avail,
-        "ns_per_element_cycle_1thread": round(one["ns_total"], 1),
-        "ns_per_element_cycle_2threads": round(two["ns_total"], 1),
-        "element_pass_ns_per_element_cycle_2threads": round(two["ns_element_pass"], 1),
-        "plastic_fraction": round(two["plastic_fraction"], 3),
+        "ns_per_element_cycle_1thread": round(one["total"] / ne * 1e9, 1),
+        "ns_per_element_cycle_2threads": round(two["total"] / ne * 1e9, 1),
+        "element_pass_ns_per_element_cycle_2threads": round(two["element_pass"] / ne * 1e9, 1),
+        "plastic_fraction": round(plastic, 3),
         "extra_ns_per_element_cycle_temperature_tables": round(
-            tables["ns_total"] - two["ns_total"], 1
+            (tables["total"] - two["total"]) / ne * 1e9, 1
         ),
-        "extra_ns_per_element_cycle_damage": round(dmg["ns_total"] - tables["ns_total"], 1),
-        "contact_ns_per_node_cycle": round(c_off["contact_ns_per_node_cycle"], 1),
-        "contact_fraction_of_element_cost": round(c_off["contact_fraction_of_element_cost"], 3),
+        "extra_ns_per_element_cycle_damage": round((dmg["total"] - tables["total"]) / ne * 1e9, 1),
+        "contact_ns_per_node_cycle": round(c_off["contact"] / slaves * 1e9, 1),
+        "contact_fraction_of_element_cost": round(c_off["contact"] / c_off["element_pass"], 3),
         "extra_contact_ns_per_node_cycle_friction_heating": round(
-            c_on["contact_ns_per_node_cycle"] - c_off["contact_ns_per_node_cycle"], 1
+            (c_on["contact"] - c_off["contact"]) / slaves * 1e9, 1
         ),
-        "impact_elements": c_off["impact_elements"],
-        "impact_slave_nodes": c_off["impact_slave_nodes"],
+        "impact_elements": c_eng.asm.n_elements,
+        "impact_slave_nodes": slaves,
         "wall_s": round(time.perf_counter() - t_start, 1),
     }
