@@ -6,9 +6,11 @@ geometrically (ratio <= 1.2) to about ``D / 4`` outside, cut by the model's symm
 By default (``SUBSTRATE_TIE_RATIO``) the fine region is its own box of cubes, tied to a graded
 far field that starts at twice the fine size (``fe_core.mesh.tied_substrate``): 2.3 times fewer
 elements at R/8 than one conforming tensor grid, whose fine grid lines run through the whole
-block as slabs of elongated elements (``tie_ratio=None`` still builds that grid). The fine region's depth is a parameter (``fine_depth_factor``, default 1 D): the crater
-and the jet stay within about 0.4 D of the surface at the velocities of interest, and every
-layer deeper costs a full fine layer of elements; ``docs/validation.md`` shows its effect.
+block as slabs of elongated elements (``tie_ratio=None`` still builds that grid). The fine
+region's depth is a parameter (``fine_depth_factor``, default ``FINE_DEPTH_FACTOR`` = 0.75 D):
+the crater stays within 0.45 D of the surface up to 950 m/s (the deepest shipped DR run), and
+every layer deeper costs a full fine layer of elements; ``docs/performance.md`` ("Depth of the
+fine substrate box") shows its effect.
 """
 
 from __future__ import annotations
@@ -18,6 +20,11 @@ import numpy as np
 from fe_core.errors import InputError
 from fe_core.mesh.hexmesh import HexMesh
 from fe_core.mesh.structured import box_mesh, graded_coordinates
+
+#: depth of the fine substrate region in D (physics version 3; 1 D before): 0.3 D of fine
+#: elements below the deepest crater (0.45 D at 950 m/s); DR within 0.05 %, crater depth within
+#: 0.1 % of the 1 D box at 400-950 m/s (R/8) and a 14 % shorter R/25 reference run
+FINE_DEPTH_FACTOR = 0.75
 
 PARTS = ("quarter", "half", "full")
 
@@ -37,7 +44,7 @@ def substrate_mesh(
     part: str,
     edge_factor: float = 6.0,
     fine_width_factor: float = 2.5,
-    fine_depth_factor: float = 1.0,
+    fine_depth_factor: float = FINE_DEPTH_FACTOR,
     coarse_factor: float = 0.25,
     x_shift: float = 0.0,
     tie_ratio: int | None = None,

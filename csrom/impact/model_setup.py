@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from csrom.impact.meshing import substrate_mesh
+from csrom.impact.meshing import FINE_DEPTH_FACTOR, substrate_mesh
 from csrom.impact.scene import Scene
 from fe_core.materials.library import get_material
 from fe_core.mesh.report import assert_mesh_quality
@@ -102,7 +102,7 @@ def build_model(
     damage: bool = False,
     cohesive=None,
     substrate_damage: bool = True,
-    fine_depth_factor: float = 1.0,
+    fine_depth_factor: float = FINE_DEPTH_FACTOR,
     history_interval: int = 10,
     end_time_scale: float = 1.0,
     displacement_at_failure: float | None = None,
@@ -121,7 +121,7 @@ def build_model(
     cohesive : fe_core.solver.model.CohesiveInterface or None
         Cohesive bonding interface of the second analysis.
     fine_depth_factor : float
-        Depth of the fine substrate region in D.
+        Depth of the fine substrate region in D (default ``meshing.FINE_DEPTH_FACTOR``, 0.75).
     history_interval : int
         Cycles between history records.
     displacement_at_failure : float or None
