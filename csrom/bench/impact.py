@@ -18,23 +18,23 @@ from __future__ import annotations
 
 import time
 
+from csrom.impact.model_setup import DEFAULT_SUBCYCLE_LEVELS
+
 
 def bench_impact(
     resolution: int = 25,
     vcr_resolution: int | None = None,
     threads: int | None = None,
-    subcycle_levels: int | None = None,
+    subcycle_levels: int = DEFAULT_SUBCYCLE_LEVELS,
 ) -> dict:
     """Time the reference impact (and optionally a Vcr search); see the module docstring."""
     import numba
 
     from csrom.api import critical_velocity
-    from csrom.impact.model_setup import DEFAULT_SUBCYCLE_LEVELS, build_model
+    from csrom.impact.model_setup import build_model
     from csrom.impact.scene import Scene
     from fe_core.solver.explicit import run
 
-    if subcycle_levels is None:
-        subcycle_levels = DEFAULT_SUBCYCLE_LEVELS
     if threads is not None:
         numba.set_num_threads(int(threads))
     scene = Scene(diameter=40e-6, velocity=600.0, particle_temperature=473.0, resolution=resolution)

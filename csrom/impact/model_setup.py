@@ -137,8 +137,8 @@ def build_model(
         is decided).
     subcycle_levels : int
         Element subcycling up to ``2^subcycle_levels`` cycles (``SolverOptions.subcycle_levels``;
-        default ``DEFAULT_SUBCYCLE_LEVELS`` = 3, what the shipped runs of physics version 2 used;
-        0: single rate). ``docs/performance.md`` gives its speed-up and how much it moves DR,
+        default ``DEFAULT_SUBCYCLE_LEVELS`` = 3, what the shipped runs use since physics version
+        2; 0: single rate). ``docs/performance.md`` gives its speed-up and how much it moves DR,
         crater depth and rebound.
     """
     part = model_part(scene)

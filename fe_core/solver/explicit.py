@@ -165,15 +165,17 @@ class _Engine:
         # the phase's slots handed out one at a time (numba's dynamic schedule), so that a
         # thread slowed by other work on its core takes fewer (topology.SLOTS_PER_THREAD)
         chunk = numba.set_parallel_chunksize(1)
-        element_pass(
-            self.x, v, asm.conn, dt, self.opts, asm.do_damage, asm.elem_mat, asm.elem_mass,
-            mat.params, mat.tab_t, mat.tab_v, mat.tab_n, st.tab_cache, mat.dmg_theta,
-            mat.dmg_eps_lo, mat.dmg_eps_hi, mat.dmg_n, st.s, st.p, st.e_int, st.vol, st.eps_p,
-            st.epsdot_p, st.temp, st.omega, st.dmg, st.hg_q, st.hg_f, st.q_visc, st.l_char,
-            st.e_hg, st.e_visc, st.e_plastic, asm.blk_elem, phase_ptr, phase_blocks, n_slots,
-            self.sched.chunk_level, level, clear_f, f, self.dt_elem,
-        )  # fmt: skip
-        numba.set_parallel_chunksize(chunk)
+        try:
+            element_pass(
+                self.x, v, asm.conn, dt, self.opts, asm.do_damage, asm.elem_mat, asm.elem_mass,
+                mat.params, mat.tab_t, mat.tab_v, mat.tab_n, st.tab_cache, mat.dmg_theta,
+                mat.dmg_eps_lo, mat.dmg_eps_hi, mat.dmg_n, st.s, st.p, st.e_int, st.vol, st.eps_p,
+                st.epsdot_p, st.temp, st.omega, st.dmg, st.hg_q, st.hg_f, st.q_visc, st.l_char,
+                st.e_hg, st.e_visc, st.e_plastic, asm.blk_elem, phase_ptr, phase_blocks, n_slots,
+                self.sched.chunk_level, level, clear_f, f, self.dt_elem,
+            )  # fmt: skip
+        finally:
+            numba.set_parallel_chunksize(chunk)
 
     def _assign_levels(self, dt: float) -> None:
         o = self.model.options

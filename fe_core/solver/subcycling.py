@@ -10,8 +10,9 @@ Scheme: multiple time stepping with impulses (r-RESPA: Tuckerman, Berne & Martyn
 Phys. 97, 1990), not the nodal partition of Belytschko, Yen & Mullen (1979, Comput. Methods Appl.
 Mech. Eng. 17/18, 259): every node keeps the global step (the nodal update is cheap), only the
 element updates are spread out (the nodes of top-level elements away from contact and ties take
-their force-free drifts inside a window together, the same additions: :meth:`lazy_codes`). The force of level ``k`` enters the two half kicks at the ends of
-its window with the weight ``W_k / dt = 2^k``::
+their force-free drifts inside a window together, the same additions: :meth:`lazy_codes`). The
+force of level ``k`` enters the two half kicks at the ends of its window with the weight
+``W_k / dt = 2^k``::
 
     f_eff^n = f_0^n + sum_{k : n multiple of 2^k} 2^k f_k^n
 

@@ -67,19 +67,18 @@ def slots_for_threads(threads: int) -> int:
 def thread_slots(phase_ptr, phase_blocks, work, n_slots):
     """Each phase's blocks split among ``n_slots`` threads with balanced work.
 
-    The element pass runs a phase's blocks in parallel, and numba's static schedule hands each
-    thread an equal share of the loop's iterations. When the blocks differ in work (a
-    subcycling level holds a few chunks of some blocks and all of others) equal shares can leave
-    one thread waiting for the other. Here the phase's blocks, in their order, are cut into
-    ``n_slots`` contiguous runs of about equal work (a block goes
-    to the slot its work's midpoint falls in, so no slot exceeds an equal share by more than
-    one block). Contiguous, not interleaved: a thread then keeps the same region of the mesh,
-    and of the nodal arrays, from one phase to the next (interleaved lists moved the nodes'
-    cache lines between the cores at every phase). The blocks of one phase share no node, so
-    the split does not change the forces. The engine makes ``slots_for_threads`` slots
-    (``SLOTS_PER_THREAD`` per thread) and has numba hand them out one at a time
-    (``set_parallel_chunksize(1)``), so a thread slowed by other work on its core (a shared
-    virtual CPU) takes fewer instead of holding up the phase.
+    The element pass runs a phase's blocks in parallel, one slot per loop iteration. When the
+    blocks differ in work (a subcycling level holds a few chunks of some blocks and all of
+    others) equal numbers of blocks can leave one thread waiting for the other. Here the
+    phase's blocks, in their order, are cut into ``n_slots`` contiguous runs of about equal work
+    (a block goes to the slot its work's midpoint falls in, so no slot exceeds an equal share by
+    more than one block). Contiguous runs of several blocks, not single blocks dealt out in
+    turn: a slot keeps a region of the mesh and of the nodal arrays together (single-block
+    longest-first lists moved the nodes' cache lines between the cores at every phase). The
+    blocks of one phase share no node, so the split does not change the forces. The engine
+    makes ``slots_for_threads`` slots (``SLOTS_PER_THREAD`` per thread) and has numba hand them
+    out one at a time (``set_parallel_chunksize(1)``), so a thread slowed by other work on its
+    core (a shared virtual CPU) takes fewer instead of holding up the phase.
 
     Parameters
     ----------
