@@ -100,7 +100,8 @@ def test_browser_diameter_changes_vcr(server, tmp_path):
             ready_s = time.perf_counter() - t0
             before = vcr.inner_text()
             assert before.endswith("m/s"), page.inner_text("body")[:2000]
-            box = page.get_by_label("Diameter (um)")
+            # the spin button itself: the charts label their marks "diameter (um): ..." too
+            box = page.get_by_role("spinbutton", name="Diameter (um)", exact=True)
             box.fill("60")
             box.press("Enter")
             page.wait_for_function(
