@@ -14,6 +14,18 @@ from csrom.impact.model_setup import DEFAULT_SUBCYCLE_LEVELS
 from csrom.impact.scene import Scene
 from fe_core.errors import InputError
 
+#: quantities of the deformation run recorded per level (the surrogates' mesh errors)
+DR_QUANTITIES = (
+    "dr",
+    "flattening",
+    "height_over_d",
+    "splat_width_over_d",
+    "crater_depth_over_d",
+    "max_peeq",
+    "max_temperature_K",
+    "rebound_velocity_m_s",
+)
+
 
 def accuracy_cost(
     levels: list[int],
@@ -51,8 +63,9 @@ def accuracy_cost(
     Returns
     -------
     dict
-        ``levels``: one row per level (resolution, elements, cycles, vcr_m_s, dr, wall times,
-        differences from the finest level), ``finest``, ``wall_s``.
+        ``levels``: one row per level (resolution, elements, cycles, vcr_m_s, the deformation
+        quantities ``DR_QUANTITIES``, wall times, differences from the finest level),
+        ``finest``, ``code_version`` (of the FE that made it), ``wall_s``.
     """
     from csrom.impact.vcr import critical_velocity
 
@@ -83,8 +96,7 @@ def accuracy_cost(
             "particle_elements": dr_run["model"]["particle_elements"],
             "element_size_um": dr_run["model"]["element_size"] * 1e6,
             "cycles_dr_run": run["cycles"],
-            "dr": dr_run["dr"],
-            "flattening": dr_run["flattening"],
+            **{q: dr_run[q] for q in DR_QUANTITIES},
             "wall_s_dr_run": run["wall_s"],
             "element_update_fraction": run["element_update_fraction"],
         }
@@ -110,7 +122,10 @@ def accuracy_cost(
         r["dr_diff_from_finest"] = r["dr"] - fine["dr"]
         if fine_vcr is not None and r.get("vcr_m_s") is not None:
             r["vcr_diff_from_finest_m_s"] = r["vcr_m_s"] - fine_vcr["vcr_m_s"]
+    from csrom.version import code_version
+
     return {
+        "code_version": code_version(),
         "diameter_m": diameter,
         "dr_velocity_m_s": dr_velocity,
         "mode": mode,

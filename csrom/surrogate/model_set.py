@@ -21,6 +21,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
 
 from csrom.surrogate.domain import Hull
+from csrom.surrogate.fe_error import fe_resolution
 from csrom.surrogate.gp import GPRegressor
 from csrom.surrogate.outputs import OUTPUTS, category_key, category_label, get_output
 from csrom.surrogate.queries import FIELDS, _from_frame, category_groups, matrix
@@ -73,7 +74,7 @@ def training_rows(results: pd.DataFrame, output: str, resolution: int | None = N
     if missing:
         raise InputError(WHERE, "results", f"missing columns {missing}", "load_results columns")
     notes = []
-    rows = results[results["output"] == output]
+    rows = results[results["output"] == spec.run]
     finite = np.isfinite(pd.to_numeric(rows[spec.column], errors="coerce").to_numpy(float))
     if (~finite).any():
         notes.append(f"{int((~finite).sum())} rows without a finite {spec.column} left out")
@@ -114,7 +115,8 @@ class SurrogateSet(BaseEstimator):
     Parameters
     ----------
     outputs : tuple of str
-        Outputs to model (``"vcr"``, ``"dr"``); an output without rows is left out with a note.
+        Outputs to model (names of ``csrom.surrogate.outputs.OUTPUTS``); an output without rows
+        (or without its column in the results) is left out with a note.
     nu : float
         Matern smoothness of every GP.
     n_restarts_optimizer : int
@@ -126,6 +128,10 @@ class SurrogateSet(BaseEstimator):
         Fewest FE runs for a category model (fewer: no model, queries need FE).
     transforms : dict or None
         ``{output: transform}`` overriding ``OUTPUTS[output].transform``.
+    fe_accuracy : dict or None
+        The accuracy-cost study of the store (``csrom.impact.accuracy_cost.accuracy_cost``
+        output): the mesh error of the training fidelity, added to every predictive interval
+        (``csrom.surrogate.fe_error``). None: no mesh-error term (a note says so).
 
     Attributes
     ----------
@@ -137,6 +143,9 @@ class SurrogateSet(BaseEstimator):
         ``{output: int or None}``, the training fidelity.
     skipped_ : dict
         ``{output: {category: reason}}``, categories with data but no model.
+    fe_error_ : dict
+        ``{output: FEResolution}``: the FE's own uncertainty at the training fidelity (search
+        bracket, mesh error), added to the GP's predictive by ``predict``.
     n_points_, data_hash_, notes_, campaigns_, data_code_versions_ : dict
         Per output: rows used, SHA-256 of them, exclusions, campaigns and code versions of the
         FE runs.
@@ -146,13 +155,14 @@ class SurrogateSet(BaseEstimator):
 
     def __init__(
         self,
-        outputs: tuple[str, ...] = ("vcr", "dr"),
+        outputs: tuple[str, ...] = tuple(OUTPUTS),
         nu: float = 2.5,
         n_restarts_optimizer: int = 3,
         random_state=0,
         resolution: int | None = None,
         min_points: int = 3,
         transforms: dict | None = None,
+        fe_accuracy: dict | None = None,
     ):
         self.outputs = outputs
         self.nu = nu
@@ -161,6 +171,7 @@ class SurrogateSet(BaseEstimator):
         self.resolution = resolution
         self.min_points = min_points
         self.transforms = transforms
+        self.fe_accuracy = fe_accuracy
 
     # ------------------------------------------------------------------------------------------
     def transform_of(self, output: str) -> str:
@@ -183,10 +194,16 @@ class SurrogateSet(BaseEstimator):
         self.models_, self.hulls_, self.resolution_, self.skipped_ = {}, {}, {}, {}
         self.n_points_, self.data_hash_, self.notes_ = {}, {}, {}
         self.campaigns_, self.data_code_versions_ = {}, {}
+        self.fe_error_ = {}
         for out in self.outputs:
             spec = OUTPUTS[out]
+            if not spec.decision and spec.column not in getattr(results, "columns", ()):
+                # a quantity older results do not carry (its run's main output still fits)
+                self.notes_[out] = [f"no {spec.column} column in the results"]
+                continue
             res = None if self.resolution is None else int(self.resolution)
             rows, res, notes = training_rows(results, out, res)
+            self.fe_error_[out] = fe_resolution(spec, rows, self.fe_accuracy, res)
             self.resolution_[out], self.notes_[out] = res, notes
             self.models_[out], self.hulls_[out], self.skipped_[out] = {}, {}, {}
             self.n_points_[out] = len(rows)
@@ -258,6 +275,13 @@ class SurrogateSet(BaseEstimator):
             "output": output,
             "target_column": spec.column,
             "unit": spec.unit,
+            "title": spec.title,
+            "tolerance_95": spec.tolerance,
+            "fe_resolution": (
+                self.fe_error_[output].to_dict()
+                if output in getattr(self, "fe_error_", {})
+                else None
+            ),
             "target_transform": self.transform_of(output),
             "data_hash_sha256": self.data_hash_.get(output),
             "n_points": int(self.n_points_.get(output, 0)),

@@ -1,9 +1,12 @@
 """Prediction API: ``predict(queries)`` -> DataFrame, ``predict_one(query)`` -> dict.
 
-Per query: mean, std and 95 % interval of Vcr and DR, ``p_bond`` = P(v > Vcr) from the
-Gaussian predictive of Vcr (in the GP's transformed space, exact), ``v_over_vcr``,
-``needs_fe`` with plain-language ``reasons`` (``trust``) and, when FE is needed, the FE scene
-that would settle it. Vectorised: one GP evaluation per (output, category) group.
+Per query and modelled output (``csrom.surrogate.outputs.OUTPUTS``: Vcr, DR, flattening h/D,
+splat width / D, crater depth / D, peak temperature, rebound speed): the value, the honest std
+and 95 % interval (the GP's predictive plus the FE's own resolution, ``fe_error``) and a trust
+state (``trust``: answer / FE advised / unsupported, with plain-language reasons); for a velocity
+query ``p_bond`` = P(v > threshold) from the honest Vcr predictive and ``v_over_vcr``; the
+query's overall state and, where FE is advised, the FE scene that would settle it. Vectorised:
+one GP evaluation per (output, category) group.
 """
 
 from __future__ import annotations
@@ -18,53 +21,48 @@ import pandas as pd
 from scipy.special import ndtr
 
 from csrom.surrogate import transforms
+from csrom.surrogate.fe_error import NONE
 from csrom.surrogate.gp import Z95
 from csrom.surrogate.model_set import MODEL_FILE, SurrogateSet
 from csrom.surrogate.outputs import OUTPUTS
 from csrom.surrogate.queries import FIELDS, category_groups, matrix, query_columns, row_dict
 from csrom.surrogate.trust import (
+    STATES,
     TrustTolerance,
     check_domain,
-    check_std,
+    check_doubt,
+    check_width,
     no_model_reason,
     unsupported_mask,
     unsupported_reasons,
 )
 from fe_core.errors import InputError
 
-#: result columns, in order (the query's Feedstock fields follow)
+#: result columns, in order (the query's Feedstock fields follow): per output its value, std,
+#: 95 % low and high (``OutputSpec.columns``), then the bond probability, the trust states, the
+#: reasons (of the decision outputs and fe_core support), the notes (reasons of the other
+#: outputs) and the FE scene
 COLUMNS = (
-    "vcr_m_s",
-    "vcr_std_m_s",
-    "vcr_lo_m_s",
-    "vcr_hi_m_s",
-    "dr",
-    "dr_std",
-    "dr_lo",
-    "dr_hi",
+    *(c for spec in OUTPUTS.values() for c in spec.columns),
     "p_bond",
     "v_over_vcr",
+    "trust",
+    *(f"trust_{name}" for name in OUTPUTS),
     "needs_fe",
     "reasons",
+    "notes",
     "fe_scene",
 )
-_NAMES = {
-    "vcr": ("vcr_m_s", "vcr_std_m_s", "vcr_lo_m_s", "vcr_hi_m_s"),
-    "dr": ("dr", "dr_std", "dr_lo", "dr_hi"),
-}
+_NOT_ASKED, _ANSWER, _ADVISED, _UNSUPPORTED = -1, 0, 1, 2
+_STATE_NAMES = np.array([*STATES, None], dtype=object)  # index -1 -> None (not asked)
 _CACHE: dict[str, tuple[tuple, SurrogateSet]] = {}
 
 
 def default_models_dir() -> Path:
-    """``$CSROM_MODELS``, else ``training_data/models`` here, else the repository's."""
-    env = os.environ.get("CSROM_MODELS")
-    if env:
-        return Path(env)
-    here = Path("training_data") / "models"
-    if (here / MODEL_FILE).is_file():
-        return here
-    repo = Path(__file__).resolve().parents[2] / "training_data" / "models"
-    return repo if (repo / MODEL_FILE).is_file() else here
+    """The default model folder (``csrom.paths.default_models_dir``)."""
+    from csrom.paths import default_models_dir as folder
+
+    return folder()
 
 
 def load_models(models=None) -> SurrogateSet:
@@ -157,97 +155,163 @@ class FEScene(Mapping):
         return {**d, "feedstock": dict(d["feedstock"]), "outputs": list(d["outputs"])}
 
 
-def evaluate(sset: SurrogateSet, cols: dict, tol: TrustTolerance) -> dict:
+def _output(sset, out: str, cols: dict, groups: list, wanted, tol, reasons, domain_reasons):
+    """Latent honest predictive and state codes of one output.
+
+    A missing model is reported into ``reasons``; box and hull reasons into
+    ``domain_reasons`` (None: flags only).
+
+    Returns
+    -------
+    mu_g, mu_z, sd_z : ndarray, shape (m,)
+        GP mean of the FE value, mean and std of the honest predictive (transformed units;
+        NaN where no prediction).
+    state : ndarray of int8, shape (m,)
+        ``_NOT_ASKED`` / ``_ANSWER`` / ``_ADVISED`` before the width and doubt tests.
+    """
+    spec = OUTPUTS[out]
+    m = wanted.shape[0]
+    mu_g, sd_z = np.full(m, np.nan), np.full(m, np.nan)
+    state = np.where(wanted, _ANSWER, _NOT_ASKED).astype(np.int8)
+    fr = getattr(sset, "fe_error_", {}).get(out, NONE)
+    tname = sset.transform_of(out)
+    shift = fr.latent_shift() if tname == "identity" else 0.0
+    X_all = matrix(cols, spec.inputs)
+    for cat, idx in groups:
+        idx = idx[wanted[idx]]
+        if idx.size == 0:
+            continue
+        gp = sset.models_.get(out, {}).get(cat)
+        if gp is None:
+            why = sset.skipped_.get(out, {}).get(cat)
+            if out not in sset.models_:
+                why = f"no {spec.label} model was trained"
+            text = no_model_reason(spec, cat, why)
+            for i in idx:
+                reasons[i].append(text)
+            state[idx] = _ADVISED
+            continue
+        X = X_all[idx]
+        fl, blind = check_domain(
+            gp, sset.hulls_[out][cat], X, spec, cat, tol.hull, domain_reasons, idx
+        )
+        state[idx[fl]] = _ADVISED
+        ok = idx[~blind]
+        if ok.size:
+            mu, sd = gp.predict_latent(X[~blind])
+            mu_g[ok], sd_z[ok] = mu, np.sqrt(sd * sd + fr.latent_var())
+    return mu_g, mu_g + shift, sd_z, state
+
+
+def _check_outputs(outputs, where: str) -> tuple[str, ...]:
+    if outputs is None:
+        return tuple(OUTPUTS)
+    if isinstance(outputs, str) or not all(o in OUTPUTS for o in outputs) or not outputs:
+        raise InputError(where, "outputs", outputs, "a non-empty list of " + ", ".join(OUTPUTS))
+    return tuple(o for o in OUTPUTS if o in outputs)
+
+
+def evaluate(
+    sset: SurrogateSet, cols: dict, tol: TrustTolerance, outputs: tuple[str, ...] | None = None
+) -> dict:
     """Predictions and trust for validated query columns (``query_columns``).
+
+    ``outputs``: the outputs to evaluate (default all); the others come back NaN with the
+    state None, as not asked.
 
     Returns
     -------
     dict
-        ``COLUMNS`` -> ndarray (m,) for numbers and flags, list (m,) for ``reasons`` and
-        ``fe_scene``.
+        ``COLUMNS`` -> ndarray (m,) for numbers, states and flags, list (m,) for ``reasons``,
+        ``notes`` and ``fe_scene``.
     """
     m = cols["diameter_um"].shape[0]
     reasons: list[list[str]] = [[] for _ in range(m)]
+    notes: list[list[str]] = [[] for _ in range(m)]
     unsupported = unsupported_mask(cols)
     for i in np.flatnonzero(unsupported):
         reasons[i].extend(unsupported_reasons(cols, int(i)))
     groups = category_groups(cols)
-    res: dict = {}
-    flags = {}
-    latent = {}
-    for out, spec in OUTPUTS.items():
-        mu_z, sd_z = np.full(m, np.nan), np.full(m, np.nan)
-        flag = np.zeros(m, dtype=bool)
-        wanted = np.isfinite(cols["velocity_m_s"]) if out == "dr" else np.ones(m, dtype=bool)
-        X_all = matrix(cols, spec.inputs)
-        tname = sset.transform_of(out)
-        for cat, idx in groups:
-            idx = idx[wanted[idx]]
-            if idx.size == 0:
-                continue
-            gp = sset.models_.get(out, {}).get(cat)
-            if gp is None:
-                why = sset.skipped_.get(out, {}).get(cat)
-                if out not in sset.models_:
-                    why = f"no {spec.label} model was trained"
-                text = no_model_reason(spec, cat, why)
-                for i in idx:
-                    reasons[i].append(text)
-                flag[idx] = True
-                continue
-            X = X_all[idx]
-            fl, blind = check_domain(
-                gp, sset.hulls_[out][cat], X, spec, cat, tol.hull, reasons, idx
-            )
-            flag[idx] = fl
-            ok = idx[~blind]
-            if ok.size == 0:
-                continue
-            mu, sd = gp.predict_latent(X[~blind])
-            mu_z[ok], sd_z[ok] = mu, sd
-            std_y = transforms.inverse_std(tname, mu, sd)
-            flag[ok] |= check_std(std_y, tol.limit(out), spec, reasons, ok)
-        names = _NAMES[out]
-        res[names[0]] = transforms.inverse(tname, mu_z)
-        res[names[1]] = transforms.inverse_std(tname, mu_z, sd_z)
-        res[names[2]] = transforms.inverse(tname, mu_z - Z95 * sd_z)
-        res[names[3]] = transforms.inverse(tname, mu_z + Z95 * sd_z)
-        flags[out], latent[out] = flag, (mu_z, sd_z, tname)
     v = cols["velocity_m_s"]
-    mu_z, sd_z, tname = latent["vcr"]
-    tv = transforms.forward_unchecked(tname, v)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        p = ndtr((tv - mu_z) / sd_z)
-        p = np.where(sd_z > 0, p, np.where(tv > mu_z, 1.0, 0.0))
-        res["p_bond"] = np.where(np.isfinite(v) & np.isfinite(mu_z), p, np.nan)
-        res["v_over_vcr"] = v / res["vcr_m_s"]
-    needs = unsupported | flags["vcr"] | flags["dr"]
-    res["needs_fe"] = needs
-    res["reasons"] = reasons
-    scenes: list = [None] * m
-    flagged = np.flatnonzero(needs)
-    if flagged.size:
-        names = tuple(OUTPUTS)
-        no_v = ~np.isfinite(cols["velocity_m_s"][flagged])
-        per_out = zip(*(flags[o][flagged].tolist() for o in names), strict=True)
-        table: dict = {}
-        rows = zip(
-            flagged.tolist(), per_out, no_v.tolist(), unsupported[flagged].tolist(), strict=True
-        )
-        for i, fl, nv, no_fe in rows:
-            key = (fl, nv)
-            outs_res = table.get(key)
-            if outs_res is None:
-                outs = tuple(o for o, f in zip(names, fl, strict=True) if f) or tuple(
-                    o for o in names if o != "dr" or not nv
-                )
-                outs_res = table[key] = (outs, sset.resolution_.get(outs[0]))
-            scenes[i] = FEScene(cols, i, outs_res[0], outs_res[1], not no_fe)
-    res["fe_scene"] = scenes
+    has_v = np.isfinite(v)
+    res: dict = {}
+    states: dict = {}
+    runs_seen: set = set()
+    asked = tuple(OUTPUTS) if outputs is None else outputs
+    res["p_bond"] = np.full(m, np.nan)
+    res["v_over_vcr"] = np.full(m, np.nan)
+    for out, spec in OUTPUTS.items():
+        wanted = (has_v if spec.run == "dr" else np.ones(m, dtype=bool)) & ~unsupported
+        wanted &= out in asked
+        sink = reasons if spec.decision else notes
+        # the outputs of one FE run share their training inputs: their domain reasons once
+        dom = sink if spec.run not in runs_seen else None
+        if out in asked:
+            runs_seen.add(spec.run)
+        mu_g, mu_z, sd_z, state = _output(sset, out, cols, groups, wanted, tol, sink, dom)
+        tname = sset.transform_of(out)
+        c_mean, c_std, c_lo, c_hi = spec.columns
+        res[c_mean] = transforms.inverse(tname, mu_g)
+        res[c_std] = transforms.inverse_std(tname, mu_z, sd_z)
+        res[c_lo] = transforms.inverse(tname, mu_z - Z95 * sd_z)
+        res[c_hi] = transforms.inverse(tname, mu_z + Z95 * sd_z)
+        pred = np.flatnonzero(np.isfinite(mu_z))
+        if out == "vcr":
+            tv = transforms.forward_unchecked(tname, v)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                p = ndtr((tv - mu_z) / sd_z)
+                p = np.where(sd_z > 0, p, np.where(tv > mu_z, 1.0, 0.0))
+                res["p_bond"] = np.where(has_v & np.isfinite(mu_z), p, np.nan)
+                res["v_over_vcr"] = v / res[c_mean]
+            pv = pred[has_v[pred]]
+            doubt = check_doubt(res["p_bond"][pv], v[pv], tol.p_doubt, sink, pv)
+            state[pv[doubt]] = _ADVISED
+            pred = pred[~has_v[pred]]
+        half = Z95 * res[c_std][pred]
+        wide = check_width(half, tol.limit(out), spec, sink, pred)
+        state[pred[wide]] = _ADVISED
+        state[unsupported & (has_v if spec.run == "dr" else True) & (out in asked)] = _UNSUPPORTED
+        states[out] = state
+    overall = np.max(np.vstack([states[o] for o, s in OUTPUTS.items() if s.decision]), axis=0)
+    res["trust"] = _STATE_NAMES[overall]
+    for out in OUTPUTS:
+        res[f"trust_{out}"] = _STATE_NAMES[states[out]]
+    res["needs_fe"] = overall == _ADVISED
+    res["reasons"], res["notes"] = reasons, notes
+    res["fe_scene"] = _scenes(sset, cols, states, unsupported)
     return res
 
 
-def predict(queries, models=None, tolerance: TrustTolerance | None = None) -> pd.DataFrame:
+def _scenes(sset, cols, states: dict, unsupported: np.ndarray) -> list:
+    """The FE scene of every row with an output advised for FE (None elsewhere): the FE runs
+    of its advised outputs, at the fidelity of the first one's model."""
+    m = unsupported.shape[0]
+    runs = tuple(dict.fromkeys(spec.run for spec in OUTPUTS.values()))
+    advised = {r: np.zeros(m, dtype=bool) for r in runs}
+    for out, spec in OUTPUTS.items():
+        advised[spec.run] |= states[out] == _ADVISED
+    scenes: list = [None] * m
+    any_adv = np.zeros(m, dtype=bool)
+    for r in runs:
+        any_adv |= advised[r]
+    flagged = np.flatnonzero(any_adv & ~unsupported)
+    if not flagged.size:
+        return scenes
+    first = {spec.run: name for name, spec in reversed(OUTPUTS.items())}
+    table: dict = {}
+    per_run = zip(*(advised[r][flagged].tolist() for r in runs), strict=True)
+    for i, fl in zip(flagged.tolist(), per_run, strict=True):
+        hit = table.get(fl)
+        if hit is None:
+            outs = tuple(r for r, f in zip(runs, fl, strict=True) if f)
+            hit = table[fl] = (outs, sset.resolution_.get(first[outs[0]]))
+        scenes[i] = FEScene(cols, i, hit[0], hit[1], True)
+    return scenes
+
+
+def predict(
+    queries, models=None, tolerance: TrustTolerance | None = None, outputs=None
+) -> pd.DataFrame:
     """Surrogate predictions with trust flags, one row per query.
 
     Parameters
@@ -258,20 +322,27 @@ def predict(queries, models=None, tolerance: TrustTolerance | None = None) -> pd
     models : SurrogateSet, folder path or None
         None loads the default folder (``default_models_dir``; cached).
     tolerance : TrustTolerance, optional
+    outputs : sequence of str, optional
+        Outputs to evaluate (names of ``OUTPUTS``; default all): a sweep that plots one output
+        need not pay for the others.
 
     Returns
     -------
-    DataFrame, shape (m, 13 + 11)
-        ``COLUMNS`` (Vcr in m/s, DR dimensionless, lo/hi the 95 % interval; NaN where no model
-        or no velocity), then the validated Feedstock fields.
+    DataFrame, shape (m, len(COLUMNS) + 11)
+        ``COLUMNS`` (each output in its ``OutputSpec.unit``, lo/hi the honest 95 % interval;
+        NaN where no model or no velocity; trust states as strings, None for an output not
+        asked), then the validated Feedstock fields.
     """
     tol = tolerance if tolerance is not None else TrustTolerance()
     if not isinstance(tol, TrustTolerance):
         raise InputError("predict", "tolerance", type(tol).__name__, "a TrustTolerance")
     sset = load_models(models)
     cols = query_columns(queries)
-    res = evaluate(sset, cols, tol)
-    data = {c: res[c] for c in COLUMNS}
+    res = evaluate(sset, cols, tol, _check_outputs(outputs, "predict"))
+    # object columns for the states: pandas would turn the None of an output not asked into NaN
+    data = {
+        c: pd.Series(res[c], dtype=object) if c.startswith("trust") else res[c] for c in COLUMNS
+    }
     data.update(cols)
     return pd.DataFrame(data)
 
@@ -282,12 +353,14 @@ def _plain(v):
         return None if math.isnan(v) else v
     if isinstance(v, np.bool_):
         return bool(v)
+    if isinstance(v, list):
+        return list(v)
     if isinstance(v, FEScene):
         return v.to_dict()
     return v
 
 
-def predict_one(query, models=None, tolerance: TrustTolerance | None = None) -> dict:
+def predict_one(query, models=None, tolerance: TrustTolerance | None = None, outputs=None) -> dict:
     """One query (Feedstock or dict) -> JSON-ready dict (``COLUMNS`` plus ``query``; NaN as
     None)."""
     from csrom.feedstock import Feedstock
@@ -299,7 +372,7 @@ def predict_one(query, models=None, tolerance: TrustTolerance | None = None) -> 
         raise InputError("predict", "tolerance", type(tol).__name__, "a TrustTolerance")
     sset = load_models(models)
     cols = query_columns(query)
-    res = evaluate(sset, cols, tol)
+    res = evaluate(sset, cols, tol, _check_outputs(outputs, "predict_one"))
     out = {c: _plain(res[c][0]) for c in COLUMNS}
     out["query"] = row_dict(cols, 0)
     return out

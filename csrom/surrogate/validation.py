@@ -7,8 +7,13 @@ would have). Metrics are pooled over the categories of an output:
 
 * ``rmse``: root-mean-square error of the held-out predictions (output units);
 * ``q2``: ``1 - sum (y - yhat)^2 / sum (y - mean y)^2``;
-* ``coverage_95``: fraction of held-out targets inside their 95 % predictive interval
-  (about 0.95 for calibrated uncertainties; the interval includes the white-noise term).
+* ``coverage_95``: fraction of held-out targets inside the GP's own 95 % predictive interval
+  (about 0.95 for calibrated uncertainties; the interval includes the white-noise term);
+* ``coverage_95_total``: the same for the honest interval ``predict`` shows, the GP's plus the
+  FE's own resolution (``fe_error``: the Vcr search bracket, the mesh error). For Vcr the FE
+  value is the top of its bracket and the interval is that of the threshold, so a held-out
+  search counts as covered when its bracket midpoint is inside (the same test as the grid
+  value inside the unshifted interval).
 """
 
 from __future__ import annotations
@@ -19,6 +24,9 @@ import numpy as np
 from sklearn.base import clone
 from sklearn.model_selection import KFold, LeaveOneOut
 
+from csrom.surrogate import transforms
+from csrom.surrogate.fe_error import NONE
+from csrom.surrogate.gp import Z95
 from csrom.surrogate.model_set import SurrogateSet, write_json
 from csrom.surrogate.outputs import OUTPUTS, category_key
 from fe_core.errors import InputError
@@ -26,10 +34,10 @@ from fe_core.errors import InputError
 LOO_BELOW = 30
 
 
-def _metrics(y: np.ndarray, yhat: np.ndarray, lo: np.ndarray, hi: np.ndarray, sd) -> dict:
+def _metrics(y, yhat, lo, hi, sd, lo_t=None, hi_t=None) -> dict:
     err = yhat - y
     ss = float(np.sum((y - y.mean()) ** 2))
-    return {
+    out = {
         "n": int(y.size),
         "rmse": float(np.sqrt(np.mean(err**2))),
         "max_abs_error": float(np.max(np.abs(err))),
@@ -37,6 +45,10 @@ def _metrics(y: np.ndarray, yhat: np.ndarray, lo: np.ndarray, hi: np.ndarray, sd
         "coverage_95": float(np.mean((y >= lo) & (y <= hi))),
         "mean_std": float(np.mean(sd)),
     }
+    if lo_t is not None:
+        out["coverage_95_total"] = float(np.mean((y >= lo_t) & (y <= hi_t)))
+        out["mean_half_width_total"] = float(np.mean(0.5 * (hi_t - lo_t)))
+    return out
 
 
 def cross_validate(sset: SurrogateSet, k: int = 5, seed: int = 0) -> dict:
@@ -45,15 +57,19 @@ def cross_validate(sset: SurrogateSet, k: int = 5, seed: int = 0) -> dict:
     Returns
     -------
     dict
-        ``{output: {"method", "n", "rmse", "q2", "coverage_95", "mean_std", "max_abs_error",
-        "unit", "categories": {key: metrics}, "points": {"y", "yhat", "lo", "hi",
-        "category"}}}``.
+        ``{output: {"method", "n", "rmse", "q2", "coverage_95", "coverage_95_total",
+        "mean_half_width_total", "mean_std", "max_abs_error", "unit", "categories":
+        {key: metrics}, "points": {"y", "yhat", "lo", "hi", "category"}}}`` (the points'
+        interval is the honest one).
     """
     if not isinstance(k, int) or k < 2:
         raise InputError("cross_validate", "k", k, "an integer >= 2")
     report = {}
     for out, models in sset.models_.items():
-        pts = {"y": [], "yhat": [], "lo": [], "hi": [], "sd": [], "category": []}
+        var_fe = getattr(sset, "fe_error_", {}).get(out, NONE).latent_var()
+        tname = sset.transform_of(out)
+        names = ("y", "yhat", "lo", "hi", "sd", "lo_t", "hi_t")
+        pts = {name: [] for name in (*names, "category")}
         cats, methods = {}, set()
         for cat, gp in models.items():
             X, y = gp.X_fit_, gp.y_fit_
@@ -63,7 +79,7 @@ def cross_validate(sset: SurrogateSet, k: int = 5, seed: int = 0) -> dict:
             else:
                 splitter, method = KFold(k, shuffle=True, random_state=seed), f"{k}-fold"
             methods.add(method)
-            yhat, lo, hi, sd = (np.full(n, np.nan) for _ in range(4))
+            yhat, lo, hi, sd, lo_t, hi_t = (np.full(n, np.nan) for _ in range(6))
             for train, test in splitter.split(X):
                 try:
                     m = clone(gp).fit(X[train], y[train])
@@ -74,23 +90,34 @@ def cross_validate(sset: SurrogateSet, k: int = 5, seed: int = 0) -> dict:
                 Xt = np.where(m.active_, Xt, m.lo_)
                 yhat[test], sd[test] = m.predict(Xt, return_std=True)
                 lo[test], hi[test] = m.predict_interval(Xt)
+                mu, sdz = m.predict_latent(Xt)
+                half = Z95 * np.sqrt(sdz * sdz + var_fe)
+                lo_t[test] = transforms.inverse(tname, mu - half)
+                hi_t[test] = transforms.inverse(tname, mu + half)
             ok = np.isfinite(yhat)
+            arrs = {"y": y, "yhat": yhat, "lo": lo, "hi": hi, "sd": sd, "lo_t": lo_t, "hi_t": hi_t}
             cats[category_key(cat)] = dict(
-                _metrics(y[ok], yhat[ok], lo[ok], hi[ok], sd[ok]), method=method
+                _metrics(*(arrs[name][ok] for name in names)), method=method
             )
-            for name, arr in (("y", y), ("yhat", yhat), ("lo", lo), ("hi", hi), ("sd", sd)):
-                pts[name].extend(arr[ok].tolist())
+            for name in names:
+                pts[name].extend(arrs[name][ok].tolist())
             pts["category"].extend([category_key(cat)] * int(ok.sum()))
         if not pts["y"]:
             continue
-        arr = {name: np.asarray(pts[name]) for name in ("y", "yhat", "lo", "hi", "sd")}
-        rep = _metrics(arr["y"], arr["yhat"], arr["lo"], arr["hi"], arr["sd"])
+        arr = {name: np.asarray(pts[name]) for name in names}
+        rep = _metrics(*(arr[name] for name in names))
         rep.update(
             method=" + ".join(sorted(methods)),
             unit=OUTPUTS[out].unit,
             seed=seed,
             categories=cats,
-            points={name: pts[name] for name in ("y", "yhat", "lo", "hi", "category")},
+            points={
+                "y": pts["y"],
+                "yhat": pts["yhat"],
+                "lo": pts["lo_t"],
+                "hi": pts["hi_t"],
+                "category": pts["category"],
+            },
         )
         report[out] = rep
     return report
@@ -118,11 +145,12 @@ def parity_plot(report: dict, output: str, path: Path) -> Path:
     pad = 0.05 * (hi - lo or 1.0)
     ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], "k--", lw=1)
     ax.set_xlabel(f"FE {spec.label}{unit}")
-    ax.set_ylabel(f"surrogate {spec.label}{unit} (held out, 95 % interval)")
+    ax.set_ylabel(f"surrogate {spec.label}{unit} (held out, honest 95 % interval)")
     q2 = "n/a" if rep["q2"] is None else f"{rep['q2']:.3f}"
+    cov = rep.get("coverage_95_total", rep["coverage_95"])
     ax.set_title(
         f"{spec.label}: {rep['method']}, RMSE {rep['rmse']:.3g}{unit}, Q2 {q2}, "
-        f"coverage {rep['coverage_95']:.0%}",
+        f"coverage {cov:.0%} (GP alone {rep['coverage_95']:.0%})",
         fontsize=8,
     )
     ax.legend(fontsize=7)
@@ -152,8 +180,8 @@ def summary(report: dict) -> dict:
 def format_report(report: dict) -> str:
     """Plain-text table of the report (what ``csrom train`` prints)."""
     lines = [
-        f"{'output':8s} {'category':42s} {'method':14s} {'n':>4s} {'RMSE':>10s} "
-        f"{'Q2':>7s} {'cover95':>8s}"
+        f"{'output':22s} {'category':42s} {'method':14s} {'n':>4s} {'RMSE':>10s} "
+        f"{'Q2':>7s} {'cover95':>8s} {'GP only':>8s}"
     ]
     for out, rep in report.items():
         unit = OUTPUTS[out].unit
@@ -162,9 +190,9 @@ def format_report(report: dict) -> str:
             rows.append(("all", rep))
         for key, c in rows:
             q2 = "   n/a" if c["q2"] is None else f"{c['q2']:7.3f}"
+            cov = c.get("coverage_95_total", c["coverage_95"])
             lines.append(
-                f"{out:8s} {key:42s} {c['method']:14s} {c['n']:4d} "
-                f"{c['rmse']:7.3g} {unit:3s}{q2} {c['coverage_95']:8.0%}"
+                f"{out:22s} {key:42s} {c['method']:14s} {c['n']:4d} "
+                f"{c['rmse']:7.3g} {unit:3s}{q2} {cov:8.0%} {c['coverage_95']:8.0%}"
             )
     return "\n".join(lines)
-

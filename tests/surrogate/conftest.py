@@ -22,6 +22,6 @@ def sset(results):
 
 @pytest.fixture(scope="session")
 def inside(sset):
-    """A query well inside both training domains."""
+    """A query well inside both training domains, far above its Vcr (a clear decision)."""
     gp = sset.models_["dr"][("pure_aluminium", "pure_aluminium", "sphere")]
-    return {"diameter_um": 40.0, "particle_temperature_K": float(gp.lo_[5]), "velocity_m_s": 650.0}
+    return {"diameter_um": 40.0, "particle_temperature_K": float(gp.lo_[5]), "velocity_m_s": 850.0}

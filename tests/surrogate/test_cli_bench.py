@@ -41,7 +41,10 @@ def _fast_train(train):
 def test_train_then_predict(models, capsys, tmp_path):
     assert run(["train", "--data", str(tmp_path), "--models", str(models), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out["report"]) == {"vcr", "dr"} and "q2" in out["report"]["vcr"]
+    from csrom.surrogate.outputs import OUTPUTS
+
+    assert set(out["report"]) == set(OUTPUTS) and "q2" in out["report"]["vcr"]
+    assert "coverage_95_total" in out["report"]["dr"]
     for f in ("surrogates.joblib", "card_vcr.json", "report.json", "parity_dr.png"):
         assert (models / f).is_file()
     argv = [
@@ -59,11 +62,15 @@ def test_train_then_predict(models, capsys, tmp_path):
     res = json.loads(capsys.readouterr().out)
     for k in ("vcr_m_s", "vcr_std_m_s", "dr", "dr_std", "p_bond", "needs_fe", "reasons"):
         assert k in res
+    assert res["trust"] in ("answer", "fe_advised") and res["trust_height_over_d"] is not None
     assert run(argv) == 0
     text = capsys.readouterr().out
-    assert "Vcr" in text and "needs FE" in text
+    assert "Critical velocity Vcr (m/s)" in text and "Flattening h/D" in text
+    assert text.splitlines()[0].startswith(("Answer:", "FE advised:"))
     assert run([*argv[:-2], "--models", str(models), "--morphology", "ellipsoid"]) == 0
-    assert "not simulated by fe_core" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert text.startswith("Unsupported:") and "not simulated by fe_core" in text
+    assert "run: csrom" not in text
 
 
 def test_cli_errors_exit_2(tmp_path, capsys, models):

@@ -17,7 +17,9 @@ CAT = ("pure_aluminium", "pure_aluminium", "sphere")
 
 
 def test_fit_and_card(sset):
-    assert set(sset.models_) == {"vcr", "dr"}
+    from csrom.surrogate.outputs import OUTPUTS
+
+    assert set(sset.models_) == set(OUTPUTS)
     gp_v, gp_d = sset.models_["vcr"][CAT], sset.models_["dr"][CAT]
     assert gp_v.target_transform == "identity" and gp_d.target_transform == "log"
     card = sset.card("vcr")
@@ -28,6 +30,9 @@ def test_fit_and_card(sset):
     assert {"csrom", "sklearn"} <= set(card["code_versions"])
     assert c["domain"]["impact_angle_deg"] == [90.0, 90.0]
     assert set(c["kernel"]["length_scales"]) == set(c["inputs_used"])
+    assert card["fe_resolution"]["bracket"] == 25.0 and card["tolerance_95"] == 50.0
+    assert "mesh error not measured" in card["fe_resolution"]["note"]
+    assert sset.card("height_over_d")["title"].startswith("Flattening h/D")
     json.dumps(card, allow_nan=False)
     with pytest.raises(NotFittedError):
         SurrogateSet().card("vcr")
@@ -69,6 +74,20 @@ def test_missing_columns_error(results):
     with pytest.raises(InputError) as e:
         SurrogateSet().fit(results.drop(columns=["diameter_um"]))
     assert "diameter_um" in str(e.value)
+
+
+def test_results_without_a_secondary_column_fit_the_rest(results):
+    """Older results without a deformation quantity: that output is left out with a note."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s = SurrogateSet(outputs=("dr", "max_temperature_K"), n_restarts_optimizer=0).fit(
+            results.drop(columns=["max_temperature_K"])
+        )
+    assert "dr" in s.models_ and "max_temperature_K" not in s.models_
+    assert s.notes_["max_temperature_K"] == ["no max_temperature_K column in the results"]
+    r = predict({"diameter_um": 40.0, "particle_temperature_K": 473.0, "velocity_m_s": 700.0}, s)
+    assert r.trust_max_temperature_K.iloc[0] == "fe_advised"
+    assert "no peak T model was trained" in " ".join(r.notes.iloc[0])
 
 
 def test_save_load_roundtrip_and_cache(sset, inside, tmp_path, monkeypatch):

@@ -9,6 +9,7 @@ import pytest
 
 from csrom.feedstock import Feedstock
 from csrom.surrogate.model_set import SurrogateSet
+from csrom.surrogate.outputs import OUTPUTS
 from csrom.surrogate.predict import COLUMNS, predict, predict_one
 from csrom.surrogate.trust import TrustTolerance
 from fe_core.errors import InputError
@@ -19,22 +20,37 @@ def test_columns_and_values(sset, inside):
     assert list(df.columns[: len(COLUMNS)]) == list(COLUMNS)
     assert len(df) == 2 and "diameter_um" in df
     r = df.iloc[0]
+    # the Vcr interval is that of the bonding threshold: below the FE grid value, by half the
+    # 25 m/s search bracket at its centre
     assert r.vcr_lo_m_s < r.vcr_m_s < r.vcr_hi_m_s and r.dr_lo < r.dr < r.dr_hi
-    assert not r.needs_fe and r.reasons == [] and r.fe_scene is None
-    assert 0.0 <= r.p_bond <= 1.0
-    assert r.v_over_vcr == pytest.approx(650.0 / r.vcr_m_s)
+    assert 0.5 * (r.vcr_lo_m_s + r.vcr_hi_m_s) == pytest.approx(r.vcr_m_s - 12.5)
+    assert r.trust == "answer" and not r.needs_fe and r.reasons == [] and r.fe_scene is None
+    assert r.p_bond > 0.95
+    assert r.v_over_vcr == pytest.approx(850.0 / r.vcr_m_s)
+    for name, spec in OUTPUTS.items():
+        lo, hi = r[spec.columns[2]], r[spec.columns[3]]
+        assert lo < r[spec.columns[0]] - (12.5 if name == "vcr" else 0.0) < hi
+        assert r[f"trust_{name}"] == "answer"
 
 
-def test_p_bond_is_gaussian_in_velocity(sset, inside):
+def test_p_bond_is_gaussian_about_the_bracket_midpoint(sset, inside):
+    """P(bond) = Phi((v - (Vcr - w/2)) / s) with s^2 = s_gp^2 + w^2/12 (the threshold lies in
+    the search bracket below the FE grid value)."""
     from scipy.stats import norm
 
+    gp = sset.models_["vcr"][("pure_aluminium", "pure_aluminium", "sphere")]
     r = predict_one(inside, sset)
-    v = r["vcr_m_s"]
+    x = np.array([[40.0, 1.0, 0.0, 0.0, 90.0, inside["particle_temperature_K"], 293.0]])
+    _, sd_gp = gp.predict_latent(x)
+    s = float(np.sqrt(sd_gp[0] ** 2 + 25.0**2 / 12.0))
+    assert r["vcr_std_m_s"] == pytest.approx(s, rel=1e-12)
+    mid = r["vcr_m_s"] - 12.5
     for dv in (-30.0, 0.0, 30.0):
-        p = predict_one(dict(inside, velocity_m_s=v + dv), sset)["p_bond"]
-        assert p == pytest.approx(norm.cdf(dv / r["vcr_std_m_s"]), abs=1e-9)
+        p = predict_one(dict(inside, velocity_m_s=mid + dv), sset)["p_bond"]
+        assert p == pytest.approx(norm.cdf(dv / s), abs=1e-9)
     no_v = predict_one(dict(inside, velocity_m_s=None), sset)
     assert no_v["p_bond"] is None and no_v["dr"] is None and no_v["vcr_m_s"] is not None
+    assert no_v["trust_dr"] is None and no_v["trust_height_over_d"] is None
 
 
 def test_vectorised_equals_per_row(sset, inside):
@@ -60,7 +76,9 @@ def test_vectorised_equals_per_row(sset, inside):
             b = batch[c].iloc[i]
             assert (one[c] is None and np.isnan(b)) or one[c] == pytest.approx(b, rel=1e-9)
         assert one["needs_fe"] == batch.needs_fe.iloc[i]
-        assert one["reasons"] == batch.reasons.iloc[i]
+        assert one["trust"] == batch.trust.iloc[i]
+        assert one["trust_crater_depth_over_d"] == batch.trust_crater_depth_over_d.iloc[i]
+        assert one["reasons"] == batch.reasons.iloc[i] and one["notes"] == batch.notes.iloc[i]
 
 
 def test_out_of_box_names_field_value_and_box(sset, inside):
@@ -83,27 +101,72 @@ def test_constant_input_off_training_value_gives_nan(sset, inside):
     )
 
 
-def test_high_std_reason(sset, inside):
-    tol = TrustTolerance(vcr_std_m_s=1e-6, dr_std=1e-9)
+def test_wide_interval_reasons(sset, inside):
+    tol = TrustTolerance(half_widths={"vcr": 1e-6, "dr": 1e-9, "max_temperature_K": 1e-9})
     r = predict_one(inside, sset, tolerance=tol)
-    assert r["needs_fe"]
-    assert any("Vcr: predictive std" in s and "above the tolerance" in s for s in r["reasons"])
-    assert any(s.startswith("DR: predictive std") for s in r["reasons"])
-    with pytest.raises(InputError):
-        TrustTolerance(vcr_std_m_s=-1.0)
+    # a velocity query judges the bond decision, not the width of Vcr: it stays clear
+    assert r["trust"] == "fe_advised" and r["trust_vcr"] == "answer"
+    assert any(s.startswith("DR: the 95 % interval +/- ") for s in r["reasons"])
+    assert (
+        r["trust_max_temperature_K"] == "fe_advised" and r["trust_splat_width_over_d"] == "answer"
+    )
+    assert any(s.startswith("peak T: the 95 % interval") for s in r["notes"])
+    v = predict_one(dict(inside, velocity_m_s=None), sset, tolerance=tol)
+    assert (
+        v["trust"] == "fe_advised" and "wider than the tolerance +/- 1e-06 m/s" in v["reasons"][0]
+    )
+    assert v["fe_scene"]["outputs"] == ["vcr"]
+
+
+def test_secondary_output_state_does_not_change_the_headline(sset, inside):
+    tol = TrustTolerance(half_widths={"rebound_velocity_m_s": 1e-9})
+    r = predict_one(inside, sset, tolerance=tol)
+    assert r["trust"] == "answer" and not r["needs_fe"] and r["reasons"] == []
+    assert r["trust_rebound_velocity_m_s"] == "fe_advised" and r["notes"]
+    assert r["fe_scene"]["outputs"] == ["dr"]  # the deformation run would settle it
+
+
+def test_bond_decision_in_doubt_near_the_threshold(sset, inside):
+    r = predict_one(dict(inside, velocity_m_s=None), sset)
+    mid = r["vcr_m_s"] - 12.5
+    near = predict_one(dict(inside, velocity_m_s=mid + 5.0), sset)
+    assert near["trust"] == "fe_advised" and near["trust_vcr"] == "fe_advised"
+    assert 0.05 < near["p_bond"] < 0.95
+    assert "the bond decision is in doubt" in near["reasons"][0]
+    assert near["fe_scene"]["outputs"] == ["vcr"]
+    far = predict_one(dict(inside, velocity_m_s=mid - 40.0), sset)
+    assert far["p_bond"] < 0.05 and far["trust"] == "answer"
+    wide = TrustTolerance(p_doubt=(1e-12, 1.0 - 1e-12))
+    assert predict_one(dict(inside, velocity_m_s=mid - 40.0), sset, wide)["trust"] == "fe_advised"
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [
+        ({"half_widths": {"vcr": -1.0}}, "half_widths[vcr]"),
+        ({"half_widths": {"porosity": 0.1}}, "half_widths"),
+        ({"p_doubt": (0.9, 0.1)}, "p_doubt"),
+        ({"p_doubt": (0.0, 0.5)}, "p_doubt"),
+    ],
+)
+def test_trust_tolerance_errors(kw, field):
+    with pytest.raises(InputError) as e:
+        TrustTolerance(**kw)
+    assert e.value.field == field
 
 
 def test_unknown_category_and_unsupported_feature(sset, inside):
     r = predict_one(dict(inside, particle_material="ofhc_copper"), sset)
-    assert r["needs_fe"] and r["vcr_m_s"] is None
+    assert r["trust"] == "fe_advised" and r["needs_fe"] and r["vcr_m_s"] is None
     assert any("no surrogate for ofhc_copper on pure_aluminium, sphere" in s for s in r["reasons"])
-    assert r["fe_scene"]["fe_supported"]
+    assert r["fe_scene"]["fe_supported"] and r["fe_scene"]["outputs"] == ["vcr", "dr"]
     e = predict_one(dict(inside, morphology="ellipsoid"), sset)
-    assert e["needs_fe"] and e["vcr_m_s"] is None and not e["fe_scene"]["fe_supported"]
-    assert "morphology 'ellipsoid' is not simulated by fe_core yet" in e["reasons"][0]
+    assert e["trust"] == "unsupported" and not e["needs_fe"] and e["fe_scene"] is None
+    assert e["vcr_m_s"] is None and e["trust_dr"] == "unsupported"
+    assert e["reasons"] == ["morphology 'ellipsoid' is not simulated by fe_core yet (spheres only)"]
     o = predict_one(dict(inside, oxide_thickness_um=0.5), sset)
-    assert o["needs_fe"] and "oxide shell of 0.5 um" in o["reasons"][0] and o["vcr_m_s"] is None
-    assert o["fe_scene"]["commands"] == []
+    assert o["trust"] == "unsupported" and o["vcr_m_s"] is None and o["fe_scene"] is None
+    assert len(o["reasons"]) == 1 and "oxide shell of 0.5 um" in o["reasons"][0]
 
 
 def _triangle_results():
@@ -126,7 +189,7 @@ def test_out_of_hull_inside_box():
         warnings.simplefilter("ignore")
         s = SurrogateSet(outputs=("vcr",), n_restarts_optimizer=0).fit(_triangle_results())
     assert s.hulls_["vcr"][("pure_aluminium", "pure_aluminium", "sphere")].method == "delaunay"
-    tol = TrustTolerance(vcr_std_m_s=1e6)
+    tol = TrustTolerance(half_widths={"vcr": 1e6})
     inside = predict_one({"diameter_um": 20.0, "particle_temperature_K": 320.0}, s, tol)
     assert inside["needs_fe"] is False, inside["reasons"]
     r = predict_one({"diameter_um": 75.0, "particle_temperature_K": 590.0}, s, tol)
@@ -135,7 +198,7 @@ def test_out_of_hull_inside_box():
         predict_one(
             {"diameter_um": 75.0, "particle_temperature_K": 590.0},
             s,
-            TrustTolerance(vcr_std_m_s=1e6, hull=False),
+            TrustTolerance(half_widths={"vcr": 1e6}, hull=False),
         )["needs_fe"]
         is False
     )
@@ -196,3 +259,15 @@ def test_batch_fe_scene_is_a_lazy_mapping_equal_to_the_single_answer(sset, insid
         assert set(lazy) == {"feedstock", "outputs", "resolution", "fe_supported", "commands"}
     assert batch.fe_scene.iloc[1]["feedstock"]["velocity_m_s"] is None
     assert all(c.startswith("csrom vcr") for c in batch.fe_scene.iloc[1]["commands"])
+
+
+def test_outputs_subset_costs_only_what_is_asked(sset, inside):
+    full = predict_one(inside, sset)
+    dr = predict_one(inside, sset, outputs=["dr"])
+    assert dr["dr"] == full["dr"] and dr["vcr_m_s"] is None and dr["p_bond"] is None
+    assert dr["trust_vcr"] is None and dr["trust"] == full["trust_dr"]
+    far = predict_one(dict(inside, diameter_um=120.0), sset, outputs=["height_over_d"])
+    assert any("diameter_um = 120 um" in n for n in far["notes"])  # its run's domain reason
+    with pytest.raises(InputError) as e:
+        predict(inside, sset, outputs=["porosity"])
+    assert e.value.field == "outputs"

@@ -17,14 +17,18 @@ def report(sset):
 
 
 def test_report_keys_and_quality(report):
-    assert set(report) == {"vcr", "dr"}
+    from csrom.surrogate.outputs import OUTPUTS
+
+    assert set(report) == set(OUTPUTS)
     for out, rep in report.items():
-        for key in ("rmse", "q2", "coverage_95", "method", "n", "categories", "points"):
+        for key in ("rmse", "q2", "coverage_95", "coverage_95_total", "method", "n", "points"):
             assert key in rep
         assert rep["method"] == "leave-one-out"  # 16 and 24 points < 30
         assert rep["q2"] > 0.9, (out, rep["q2"])
-        assert 0.5 <= rep["coverage_95"] <= 1.0
+        assert 0.5 <= rep["coverage_95"] <= rep["coverage_95_total"] <= 1.0
     assert report["vcr"]["rmse"] < 15.0
+    # the bracket term widens the Vcr interval: half-width >= 1.96 * 25 / sqrt(12)
+    assert report["vcr"]["mean_half_width_total"] >= 1.96 * 25.0 / 12**0.5
 
 
 def test_report_files_and_text(report, tmp_path):

@@ -1,0 +1,188 @@
+"""The trust rule and the honest intervals measured on held-out FE runs (never trained on).
+
+``holdout_report(sset, results)`` puts every held-out FE result to the surrogates as the query
+a user would ask and scores the answer against the FE:
+
+* **Vcr-only queries** (one per held-out critical-velocity search): bad when the surrogate Vcr
+  misses the FE Vcr by more than the tolerance (``OutputSpec.tolerance``);
+* **velocity queries** (one per velocity a held-out search ran, with the FE's bonded / rebound
+  outcome at it): bad when the surrogate's decision (P(bond) >= 0.5) is not the FE outcome; the
+  state judged is that of the bond decision (``trust_vcr``);
+* **deformation quantities** (one per held-out deformation run and output): bad when the value
+  misses the FE by more than the tolerance.
+
+Per kind: ``n``, ``bad`` (bad answers), ``flagged`` (state *FE advised*), ``bad_flagged``
+(share of the bad answers that were flagged: the rule's recall), ``needless`` (share of the flags
+on good answers), the RMSE and the coverage of the honest interval (and of the GP's alone).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+
+from csrom.surrogate.model_set import SurrogateSet, training_rows
+from csrom.surrogate.outputs import OUTPUTS
+from csrom.surrogate.predict import evaluate
+from csrom.surrogate.queries import FIELDS, _from_frame, category_groups, matrix
+from csrom.surrogate.trust import TrustTolerance
+
+
+def _score(bad: np.ndarray, flagged: np.ndarray) -> dict:
+    n_bad, n_flag = int(bad.sum()), int(flagged.sum())
+    return {
+        "n": int(bad.size),
+        "bad": n_bad,
+        "flagged": n_flag,
+        "bad_flagged": None if n_bad == 0 else float((bad & flagged).sum() / n_bad),
+        "needless": None if n_flag == 0 else float((flagged & ~bad).sum() / n_flag),
+    }
+
+
+def _gp_coverage(sset: SurrogateSet, out: str, cols: dict, y: np.ndarray) -> float | None:
+    """Coverage of the GP's own 95 % interval (no FE resolution term) on the rows."""
+    spec = OUTPUTS[out]
+    hit = np.zeros(y.size, dtype=bool)
+    seen = np.zeros(y.size, dtype=bool)
+    for cat, idx in category_groups(cols):
+        gp = sset.models_.get(out, {}).get(cat)
+        if gp is None:
+            continue
+        X = matrix(cols, spec.inputs)[idx]
+        X = np.where(gp.active_, X, gp.lo_)
+        lo, hi = gp.predict_interval(X)
+        hit[idx] = (y[idx] >= lo) & (y[idx] <= hi)
+        seen[idx] = True
+    return float(hit[seen].mean()) if seen.any() else None
+
+
+def _rows(results: pd.DataFrame, sset: SurrogateSet, out: str) -> pd.DataFrame:
+    rows, _, _ = training_rows(results, out, sset.resolution_.get(out))
+    return rows.reset_index(drop=True)
+
+
+def holdout_report(sset: SurrogateSet, results: pd.DataFrame, tol: TrustTolerance | None = None):
+    """Score the trust rule on held-out FE ``results`` (``load_results`` frame).
+
+    Returns
+    -------
+    dict
+        ``{"vcr_value": score, "bond_decision": score, "outputs": {name: score + rmse and
+        coverages}, "points": [...], "tolerances": {...}, "p_doubt": [...], "n_runs": {...}}``.
+    """
+    tol = tol if tol is not None else TrustTolerance()
+    report: dict = {
+        "tolerances": {name: tol.limit(name) for name in OUTPUTS},
+        "p_doubt": list(tol.p_doubt),
+        "outputs": {},
+        "points": [],
+        "n_runs": {},
+    }
+    for out, spec in OUTPUTS.items():
+        if out not in sset.models_ or spec.column not in results.columns:
+            continue
+        rows = _rows(results, sset, out)
+        report["n_runs"][out] = len(rows)
+        if rows.empty:
+            continue
+        q = rows[list(FIELDS)].copy()
+        if spec.run == "vcr":
+            q["velocity_m_s"] = np.nan
+        cols = _from_frame(q)
+        res = evaluate(sset, cols, tol)
+        y = rows[spec.column].to_numpy(float)
+        c_mean, _, c_lo, c_hi = spec.columns
+        pred = res[c_mean]
+        ok = np.isfinite(pred)
+        err = pred - y
+        bad = np.abs(err) > tol.limit(out)
+        flagged = res[f"trust_{out}"] == "fe_advised"
+        truth = y.copy()
+        if spec.run == "vcr":  # the threshold interval against the bracket midpoint
+            w = rows["vcr_resolution_m_s"].to_numpy(float)
+            truth = y - 0.5 * np.where(np.isfinite(w), w, 0.0)
+        cover = (truth >= res[c_lo]) & (truth <= res[c_hi])
+        score = _score(bad[ok], flagged[ok])
+        score.update(
+            rmse=float(np.sqrt(np.mean(err[ok] ** 2))) if ok.any() else None,
+            max_abs_error=float(np.max(np.abs(err[ok]))) if ok.any() else None,
+            coverage_95_total=float(cover[ok].mean()) if ok.any() else None,
+            coverage_95=_gp_coverage(sset, out, cols, y),
+        )
+        report["outputs"][out] = score
+        for i in np.flatnonzero(ok):
+            report["points"].append(
+                {
+                    "kind": "vcr_value" if out == "vcr" else out,
+                    "diameter_um": float(rows["diameter_um"].iloc[i]),
+                    "particle_temperature_K": float(rows["particle_temperature_K"].iloc[i]),
+                    "velocity_m_s": None if spec.run == "vcr" else float(q["velocity_m_s"].iloc[i]),
+                    "fe": float(y[i]),
+                    "surrogate": float(pred[i]),
+                    "lo": float(res[c_lo][i]),
+                    "hi": float(res[c_hi][i]),
+                    "state": str(res[f"trust_{out}"][i]),
+                    "bad": bool(bad[i]),
+                }
+            )
+        if out == "vcr":
+            report["vcr_value"] = report["outputs"]["vcr"]
+            report["bond_decision"] = _bond_decisions(sset, rows, tol, report["points"])
+    return report
+
+
+def _bond_decisions(sset, rows: pd.DataFrame, tol, points: list) -> dict:
+    """Velocity queries at every velocity the held-out searches ran, against their outcomes."""
+    recs = []
+    for _, r in rows.iterrows():
+        detail = json.loads(r.get("detail_json") or "{}") if "detail_json" in rows else {}
+        for v in detail.get("velocities") or []:
+            if v.get("failed") or v.get("bonded") is None:
+                continue
+            recs.append({**{f: r[f] for f in FIELDS}, "velocity_m_s": float(v["velocity_m_s"]),
+                         "_bonded": bool(v["bonded"])})  # fmt: skip
+    if not recs:
+        return _score(np.zeros(0, dtype=bool), np.zeros(0, dtype=bool))
+    frame = pd.DataFrame(recs)
+    res = evaluate(sset, _from_frame(frame[list(FIELDS)]), tol)
+    p = res["p_bond"]
+    ok = np.isfinite(p)
+    truth = frame["_bonded"].to_numpy(bool)
+    bad = (p >= 0.5) != truth
+    flagged = res["trust_vcr"] == "fe_advised"
+    for i in np.flatnonzero(ok):
+        points.append(
+            {
+                "kind": "bond_decision",
+                "diameter_um": float(frame["diameter_um"].iloc[i]),
+                "particle_temperature_K": float(frame["particle_temperature_K"].iloc[i]),
+                "velocity_m_s": float(frame["velocity_m_s"].iloc[i]),
+                "fe": bool(truth[i]),
+                "surrogate": float(p[i]),
+                "state": str(res["trust_vcr"][i]),
+                "bad": bool(bad[i]),
+            }
+        )
+    return _score(bad[ok], flagged[ok])
+
+
+def format_holdout(report: dict) -> str:
+    """Plain-text table of a ``holdout_report`` (what ``csrom train`` prints)."""
+    lines = [f"{'held out':22s} {'n':>4s} {'bad':>4s} {'flagged':>8s} {'bad flagged':>12s} "
+             f"{'needless':>9s}"]  # fmt: skip
+
+    def pct(x):
+        return "-" if x is None else f"{x:.0%}"
+
+    kinds = [("Vcr value", report.get("vcr_value")), ("bond decision", report.get("bond_decision"))]
+    kinds += [(OUTPUTS[o].label, s) for o, s in report["outputs"].items() if o != "vcr"]
+    for name, s in kinds:
+        if s is None:
+            continue
+        lines.append(
+            f"{name:22s} {s['n']:4d} {s['bad']:4d} {s['flagged']:8d} {pct(s['bad_flagged']):>12s} "
+            f"{pct(s['needless']):>9s}"
+        )
+    return "\n".join(lines)

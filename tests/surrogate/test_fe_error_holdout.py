@@ -1,0 +1,130 @@
+"""The FE resolution terms (bracket, mesh error), their effect on intervals, the held-out report."""
+
+import json
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from csrom.surrogate.analytic import analytic_results
+from csrom.surrogate.fe_error import fe_resolution, mesh_error
+from csrom.surrogate.holdout import format_holdout, holdout_report
+from csrom.surrogate.model_set import SurrogateSet
+from csrom.surrogate.outputs import OUTPUTS
+from csrom.surrogate.predict import predict_one
+from csrom.surrogate.train import find_accuracy_study, train
+
+STUDY = {
+    "diameter_m": 40e-6,
+    "particle_temperature_K": 473.0,
+    "dr_velocity_m_s": 650.0,
+    "levels": [
+        {"resolution": 8, "vcr_m_s": 525.0, "dr": 1.90, "max_temperature_K": 600.0},
+        {"resolution": 12, "vcr_m_s": None, "dr": 1.87, "max_temperature_K": 640.0},
+        {"resolution": 16, "dr": 1.86, "max_temperature_K": 650.0},
+    ],
+}
+
+
+def test_mesh_error_log_and_identity_outputs():
+    err, sd, note = mesh_error(OUTPUTS["dr"], STUDY, 8)
+    assert err == pytest.approx(0.04) and sd == pytest.approx(math.log(1.90 / 1.86))
+    assert "R/8 - R/16 = +0.04" in note and "650 m/s" in note
+    err, sd, _ = mesh_error(OUTPUTS["max_temperature_K"], STUDY, 8)
+    assert err == pytest.approx(-50.0) and sd == pytest.approx(50.0)
+
+
+def test_mesh_error_not_measured_says_why():
+    err, sd, note = mesh_error(OUTPUTS["vcr"], STUDY, 8)
+    assert err is None and sd == 0.0
+    assert "no Vcr at R/12" in note and "mesh-dependent" in note
+    assert "no accuracy-cost study" in mesh_error(OUTPUTS["dr"], None, 8)[2]
+    assert "no DR at R/20" in mesh_error(OUTPUTS["dr"], STUDY, 20)[2]
+    assert "no finer level" in mesh_error(OUTPUTS["dr"], STUDY, 16)[2]
+
+
+def test_bracket_from_training_rows():
+    rows = analytic_results(n_vcr=5, n_dr=0)
+    fr = fe_resolution(OUTPUTS["vcr"], rows, None, 12)
+    assert fr.bracket == 25.0 and fr.latent_shift() == -12.5
+    assert fr.latent_var() == pytest.approx(25.0**2 / 12.0)
+    assert fe_resolution(OUTPUTS["dr"], rows, None, 12).bracket is None
+
+
+def _fit(results, study=None):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return SurrogateSet(n_restarts_optimizer=0, fe_accuracy=study).fit(results)
+
+
+def test_the_mesh_error_widens_the_interval_to_contain_it(results, inside):
+    study = {**STUDY, "levels": [{**r, "resolution": r["resolution"] + 4} for r in STUDY["levels"]]}
+    plain, meshed = _fit(results), _fit(results, study)  # training resolution 12 = study's R/8
+    a, b = predict_one(inside, plain), predict_one(inside, meshed)
+    assert a["dr"] == b["dr"]
+    half = 0.5 * (b["dr_hi"] - b["dr_lo"])
+    assert half > 0.04 > 0.5 * (a["dr_hi"] - a["dr_lo"])  # contains the measured mesh error
+    assert meshed.fe_error_["dr"].mesh_error == pytest.approx(0.04)
+
+
+def test_find_accuracy_study_checks_the_physics_version(tmp_path):
+    from csrom.version import code_version
+
+    assert find_accuracy_study([tmp_path])[0] is None
+    (tmp_path / "accuracy_cost.json").write_text(json.dumps({**STUDY, "code_version": "0+old"}))
+    study, note = find_accuracy_study([tmp_path])
+    assert study is None and "0+old" in note and "rerun csrom accuracy-cost" in note
+    (tmp_path / "accuracy_cost.json").write_text(
+        json.dumps({**STUDY, "code_version": code_version()})
+    )
+    study, note = find_accuracy_study(tmp_path)
+    assert study["levels"][0]["dr"] == 1.90 and "mesh errors from" in note
+
+
+def test_holdout_report_counts_bad_answers_and_flags(sset):
+    held = analytic_results(n_vcr=8, n_dr=10, seed=11)
+    rep = holdout_report(sset, held)
+    assert set(rep["outputs"]) == set(OUTPUTS)
+    for out, s in rep["outputs"].items():
+        assert s["n"] == (8 if out == "vcr" else 10)
+        assert 0.0 <= s["coverage_95_total"] <= 1.0 and s["rmse"] >= 0.0
+    # a held-out set whose Vcr is 200 m/s higher than anything trained: every answer is bad
+    shifted = held.copy()
+    shifted.loc[shifted.output == "vcr", "vcr_m_s"] += 200.0
+    bad = holdout_report(sset, shifted)["vcr_value"]
+    assert bad["bad"] == bad["n"] == 8 and bad["bad_flagged"] == bad["flagged"] / 8
+    assert "Vcr value" in format_holdout(rep)
+
+
+def test_holdout_bond_decisions_from_the_search_velocities(sset):
+    held = analytic_results(n_vcr=4, n_dr=0, seed=5)
+    details = []
+    for v in held["vcr_m_s"]:
+        runs = [{"velocity_m_s": v - 100.0, "bonded": False}, {"velocity_m_s": v + 100.0,
+                "bonded": True}, {"velocity_m_s": v, "bonded": None, "failed": True}]  # fmt: skip
+        details.append(json.dumps({"velocities": runs}))
+    held["detail_json"] = details
+    rep = holdout_report(sset, held)
+    dec = rep["bond_decision"]
+    assert dec["n"] == 8 and dec["bad"] == 0  # 100 m/s from the threshold: decided right
+    pts = [p for p in rep["points"] if p["kind"] == "bond_decision"]
+    assert {p["fe"] for p in pts} == {True, False}
+
+
+def test_train_writes_the_holdout_report_and_removes_a_stale_one(tmp_path, results, monkeypatch):
+    from csrom.surrogate import train as train_mod
+
+    models = tmp_path / "models"
+    small = results.groupby("output").head(8)
+    (models).mkdir()
+    (models / "holdout.json").write_text("{}")
+    train(small, models, n_restarts_optimizer=0, data_root=[tmp_path])
+    assert not (models / "holdout.json").exists()  # no held-out store: a stale report goes
+    rep = json.loads((models / "report.json").read_text())
+    assert np.isfinite(rep["vcr"]["coverage_95_total"])
+    held = analytic_results(n_vcr=6, n_dr=6, seed=9)
+    monkeypatch.setattr(train_mod, "find_holdout", lambda root: (held, "store/holdout"))
+    train(small, models, n_restarts_optimizer=0, data_root=[tmp_path])
+    out = json.loads((models / "holdout.json").read_text())
+    assert out["store"] == "store/holdout" and out["outputs"]["vcr"]["n"] == 6
