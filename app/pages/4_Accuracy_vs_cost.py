@@ -2,7 +2,7 @@
 
 import streamlit as st
 
-from csrom.dashboard import accuracy, config
+from csrom.dashboard import accuracy, config, png, ui
 
 st.set_page_config(
     page_title="csrom: accuracy vs cost", page_icon=":material/timer:", layout="wide"
@@ -17,11 +17,15 @@ if msg:
 st.caption(
     f"{path}: {data.get('diameter_m', 0) * 1e6:g} um particle at "
     f"{data.get('particle_temperature_K', '?')} K, DR at {data.get('dr_velocity_m_s', '?')} m/s; "
-    f"errors are differences from the finest level ({data.get('finest_resolution', '?')})."
+    f"errors are differences from the finest level (R/{data.get('finest_resolution', '?')})."
 )
-st.dataframe(accuracy.table(data), hide_index=True)
+table = accuracy.level_table(data)
+st.dataframe(table.rename(columns={"quantity": "Quantity"}), hide_index=True, width="stretch")
+for note in accuracy.vcr_notes(data):
+    st.info(note[0].upper() + note[1:] + ".")
 long = accuracy.error_vs_time(data)
 if long.empty:
     st.info("The file has no wall times and errors to plot.")
 else:
     st.altair_chart(accuracy.chart(long))
+    ui.png_button("PNG", lambda: png.error_png(long), "accuracy_vs_cost.png", "png_accuracy")

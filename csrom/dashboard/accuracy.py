@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from csrom.dashboard.labels import label
 from csrom.impact.accuracy_cost import TABLE_COLUMNS as COLUMNS
+from csrom.surrogate.outputs import OUTPUTS
 
 
 def load(path: str | Path) -> tuple[dict | None, str | None]:
@@ -42,17 +44,72 @@ def table(data: dict) -> pd.DataFrame:
     return df[front + [c for c in df.columns if c not in front]]
 
 
+def level_table(data: dict) -> pd.DataFrame:
+    """``table`` turned for the page: one row per quantity (its human label), one column per
+    level (``"R/8"``), so that every level fits the page width."""
+    df = table(data)
+    cols = [f"R/{r}" for r in df["resolution"]]
+    body = df.drop(columns="resolution").T
+    body.columns = cols
+    body.insert(0, "quantity", [label(c) for c in body.index])
+    return body.reset_index(drop=True).astype({c: object for c in cols})
+
+
+def vcr_levels(data: dict) -> list[dict]:
+    """Levels that ran a Vcr search: ``resolution``, ``vcr_m_s`` (None: no bond found) and the
+    top of the search (``vcr_v_max_m_s`` when the file has it, else the default ``V_MAX`` of
+    ``csrom.impact.vcr``)."""
+    from csrom.impact.vcr import V_MAX
+
+    out = []
+    for r in data["levels"]:
+        if "vcr_m_s" not in r and "wall_s_vcr" not in r:
+            continue
+        out.append(
+            {
+                "resolution": r.get("resolution"),
+                "vcr_m_s": r.get("vcr_m_s"),
+                "v_max_m_s": r.get("vcr_v_max_m_s", V_MAX),
+            }
+        )
+    return out
+
+
+def vcr_notes(data: dict) -> list[str]:
+    """Sentences on the Vcr searches: each level that found no bond, and why no Vcr error is
+    plotted when fewer than two levels have a Vcr."""
+    lv = vcr_levels(data)
+    notes = [
+        f"no Vcr at R/{r['resolution']}: the search found no bond up to {r['v_max_m_s']:g} m/s"
+        for r in lv
+        if r["vcr_m_s"] is None
+    ]
+    found = [r for r in lv if r["vcr_m_s"] is not None]
+    if lv and len(found) < 2:
+        have = f" (only R/{found[0]['resolution']})" if found else ""
+        notes.append(
+            f"no Vcr error is plotted: it needs two levels with a Vcr{have}, a level is not "
+            "compared with itself"
+        )
+    return notes
+
+
 def error_vs_time(data: dict) -> pd.DataFrame:
     """Long table for the plot: ``quantity``, ``resolution``, ``wall_s``, ``abs_error``.
 
-    The error of a level is its difference from the finest level (so the finest has 0).
+    The error of a level is its difference from the finest level (so the finest has 0). A Vcr
+    error needs two levels with a Vcr (``vcr_notes`` says so otherwise): with one, its
+    "difference" is from itself and is not plotted.
     """
     rows = []
+    vcr_ok = sum(r["vcr_m_s"] is not None for r in vcr_levels(data)) >= 2
     for r in data["levels"]:
         for q, err, wall in (
-            ("DR (-)", "dr_diff_from_finest", "wall_s_dr_run"),
-            ("Vcr (m/s)", "vcr_diff_from_finest_m_s", "wall_s_vcr"),
+            (OUTPUTS["dr"].title, "dr_diff_from_finest", "wall_s_dr_run"),
+            (OUTPUTS["vcr"].title, "vcr_diff_from_finest_m_s", "wall_s_vcr"),
         ):
+            if err.startswith("vcr") and not vcr_ok:
+                continue
             e, w = r.get(err), r.get(wall)
             if e is None or w is None or not np.isfinite([e, w]).all():
                 continue
@@ -72,9 +129,13 @@ def chart(long: pd.DataFrame):
     import altair as alt
 
     base = alt.Chart(long).encode(
-        x=alt.X("wall_s:Q", title="wall time (s)", scale=alt.Scale(type="log")),
-        y=alt.Y("abs_error:Q", title="|difference from the finest level|"),
-        tooltip=["resolution", "wall_s", "abs_error"],
+        x=alt.X("wall_s:Q", title=label("wall_s"), scale=alt.Scale(type="log")),
+        y=alt.Y("abs_error:Q", title=label("abs_error")),
+        tooltip=[
+            alt.Tooltip("resolution:O", title=label("resolution")),
+            alt.Tooltip("wall_s:Q", title=label("wall_s"), format=".3g"),
+            alt.Tooltip("abs_error:Q", title=label("abs_error"), format=".3g"),
+        ],
     )
     layer = base.mark_line(point=True) + base.mark_text(dy=-10).encode(text="resolution:N")
     return (

@@ -56,10 +56,70 @@ def metrics_table(rep: dict | None, card_set: dict) -> pd.DataFrame:
                     "unit": OUTPUTS[out].unit,
                     "q2": m.get("q2"),
                     "coverage_95": m.get("coverage_95"),
+                    "coverage_95_total": m.get("coverage_95_total"),
                     "mean_std": m.get("mean_std"),
                 }
             )
+    df = pd.DataFrame(rows)
+    if "coverage_95_total" in df and df["coverage_95_total"].isna().all():
+        df = df.drop(columns="coverage_95_total")  # an older report: the GP interval only
+    return df
+
+
+def holdout(models_dir: str | Path) -> dict | None:
+    """``holdout.json`` beside the models (the FE runs of a held-out store), None when absent
+    or unreadable."""
+    p = Path(models_dir) / "holdout.json"
+    try:
+        data = json.loads(p.read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def holdout_table(held: dict | None) -> pd.DataFrame:
+    """One row per output of ``holdout.json``: ``output``, ``n``, ``rmse``, ``unit``,
+    ``coverage_95``, ``coverage_95_total`` (empty without a held-out report)."""
+    rows = []
+    for out, m in ((held or {}).get("outputs") or {}).items():
+        if not isinstance(m, dict):
+            continue
+        rows.append(
+            {
+                "output": out,
+                "n": m.get("n"),
+                "rmse": m.get("rmse"),
+                "unit": OUTPUTS[out].unit if out in OUTPUTS else "",
+                "coverage_95": m.get("coverage_95"),
+                "coverage_95_total": m.get("coverage_95_total"),
+            }
+        )
     return pd.DataFrame(rows)
+
+
+def trust_table(held: dict | None) -> pd.DataFrame:
+    """The ``trust`` block of ``holdout.json`` (how the trust states fared on held-out runs) as
+    ``figure``/``value`` rows; nested values are shown as JSON text."""
+    block = (held or {}).get("trust")
+    if not isinstance(block, dict):
+        return pd.DataFrame(columns=["figure", "value"])
+    rows = []
+    for k, v in block.items():
+        text = v if isinstance(v, (int, float, str)) or v is None else json.dumps(v)
+        rows.append({"figure": str(k).replace("_", " "), "value": text})
+    return pd.DataFrame(rows)
+
+
+def coverage_of(table: pd.DataFrame, output: str) -> float | None:
+    """The pooled coverage of the interval the app shows (``coverage_95_total``, else the GP
+    interval's) of one output in a ``metrics_table``."""
+    sub = table[table["output"] == output]
+    if sub.empty:
+        return None
+    for col in ("coverage_95_total", "coverage_95"):
+        if col in sub and pd.notna(sub[col].iloc[-1]):
+            return float(sub[col].iloc[-1])
+    return None
 
 
 def coverage_verdict(coverage: float | None) -> str:

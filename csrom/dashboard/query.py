@@ -1,4 +1,4 @@
-"""The query form: defaults, labels, parsing and validation; answers and the trust badge as text.
+"""The query form: defaults, labels, parsing and validation, trust reasons in plain words.
 
 The form gives plain numbers and names; ``parse_form`` turns them into a Feedstock query dict
 validated by the schema (``csrom.feedstock.Feedstock``), or the schema's message in words a
@@ -7,27 +7,15 @@ user reads (``Diameter (um): -1 is not allowed: a number in (0, 500] um``), neve
 
 from __future__ import annotations
 
-import math
 import re
 
+from csrom.dashboard.labels import INPUTS
 from csrom.feedstock import DEFAULT_ASPECT_RATIO, MORPHOLOGIES, Feedstock
 from csrom.materials import names as material_names
 from fe_core.errors import InputError
 
 #: form fields -> label with units (also used to put field names into plain words)
-LABELS = {
-    "particle_material": "Particle material",
-    "substrate_material": "Substrate material",
-    "diameter_um": "Diameter (um)",
-    "morphology": "Morphology",
-    "aspect_ratio": "Aspect ratio (long / short axis)",
-    "orientation_deg": "Orientation of the long axis (deg from the impact direction)",
-    "oxide_thickness_um": "Oxide shell thickness (um)",
-    "impact_angle_deg": "Impact angle (deg, 90 = normal)",
-    "particle_temperature_K": "Particle temperature (K)",
-    "substrate_temperature_K": "Substrate temperature (K)",
-    "velocity_m_s": "Impact velocity (m/s)",
-}
+LABELS = INPUTS
 #: short names of the fields in reasons
 WORDS = {
     "diameter_um": "diameter",
@@ -119,59 +107,3 @@ def plain_reason(text: str) -> str:
     for name in materials():
         text = text.replace(name, name.replace("_", " "))
     return text
-
-
-def _num(v, fmt: str) -> str:
-    return "no prediction" if v is None or (isinstance(v, float) and math.isnan(v)) else fmt % v
-
-
-def answer_text(ans: dict) -> dict:
-    """The numbers of a ``predict_one`` answer as display strings.
-
-    Returns
-    -------
-    dict
-        ``vcr``, ``vcr_interval``, ``p_bond``, ``v_over_vcr``, ``dr``, ``dr_interval``
-        (``"no prediction"`` where the surrogate gives none, ``""`` for a missing interval).
-    """
-
-    def interval(lo, hi, fmt):
-        if lo is None or hi is None:
-            return ""
-        return f"95 %: {fmt % lo} to {fmt % hi}"
-
-    return {
-        "vcr": _num(ans.get("vcr_m_s"), "%.0f m/s"),
-        "vcr_interval": interval(ans.get("vcr_lo_m_s"), ans.get("vcr_hi_m_s"), "%.0f"),
-        "p_bond": _num(ans.get("p_bond"), "%.2f"),
-        "v_over_vcr": _num(ans.get("v_over_vcr"), "%.2f"),
-        "dr": _num(ans.get("dr"), "%.2f"),
-        "dr_interval": interval(ans.get("dr_lo"), ans.get("dr_hi"), "%.2f"),
-    }
-
-
-def badge(ans: dict) -> dict:
-    """The trust badge of an answer.
-
-    Returns
-    -------
-    dict
-        ``kind`` ("surrogate" | "fe"), ``title``, ``reasons`` (plain words), ``commands``
-        (the FE commands that would settle it), ``fe_supported``.
-    """
-    if not ans.get("needs_fe"):
-        return {
-            "kind": "surrogate",
-            "title": "Surrogate answer: inside the trained domain, uncertainty within tolerance",
-            "reasons": [],
-            "commands": [],
-            "fe_supported": True,
-        }
-    scene = ans.get("fe_scene") or {}
-    return {
-        "kind": "fe",
-        "title": "FE run needed: the surrogate answer is not good enough here",
-        "reasons": [plain_reason(r) for r in ans.get("reasons", [])],
-        "commands": list(scene.get("commands", [])),
-        "fe_supported": bool(scene.get("fe_supported", True)),
-    }

@@ -12,12 +12,15 @@ from pathlib import Path
 import pandas as pd
 import streamlit as st
 
-from csrom.dashboard import config, query
+from csrom.dashboard import answers, compare, config, export, query
 from csrom.dashboard.data import load_store
 from csrom.dashboard.models import load_set
 
 FORM_KEY = "form_"
 QUERY_KEY = "csrom_query"
+PINS_KEY = "csrom_pins"
+PIN_MSG_KEY = "csrom_pin_message"
+RUN_FE_PAGE = "pages/1_Run_FE_now.py"
 
 
 @st.cache_resource(max_entries=4, show_spinner=False)
@@ -109,13 +112,112 @@ def current_query() -> tuple[dict | None, str | None]:
     return q, err
 
 
-def trust_badge(ans: dict) -> None:
-    """The trust badge: green "Surrogate answer" or orange "FE run needed" with reasons."""
-    b = query.badge(ans)
-    if b["kind"] == "surrogate":
-        st.success(b["title"], icon=":material/check_circle:")
-        return
+def trust_badge(ans: dict, link: bool = True) -> None:
+    """The trust badge (``answers.badge``): green *Answer*, orange *FE advised* with the
+    reasons and a link to "Run FE now" (``link``), red *Unsupported* with the sentence why and
+    no link."""
+    b = answers.badge(ans)
     lines = "\n".join(f"- {r}" for r in b["reasons"])
-    st.warning(f"**{b['title']}**\n\n{lines}", icon=":material/warning:")
-    if not b["fe_supported"]:
-        st.caption("fe_core cannot simulate this feedstock yet, so no FE run can settle it.")
+    text = f"**{b['title']}**: {b['text']}" + (f"\n\n{lines}" if lines else "")
+    if b["state"] == "answer":
+        st.success(text, icon=":material/check_circle:")
+    elif b["state"] == "fe_advised":
+        st.warning(text, icon=":material/warning:")
+        if link:
+            st.page_link(
+                RUN_FE_PAGE, label="Run FE now for this query", icon=":material/play_circle:"
+            )
+    else:
+        st.error(text, icon=":material/block:")
+
+
+@st.cache_data(max_entries=4, show_spinner=False)
+def _model_hash(stamp: tuple) -> str | None:
+    return export.model_hash(Path(stamp[0]).parent)
+
+
+def model_hash() -> str | None:
+    """``export.model_hash`` of the model folder (cached on the model file's stamp)."""
+    stamp = config.models_stamp()
+    return None if stamp[1] is None else _model_hash(stamp)
+
+
+@st.cache_data(max_entries=4, show_spinner=False)
+def _coverage(folder: str, stamp: tuple) -> dict:
+    return answers.coverage(folder)
+
+
+def coverage() -> dict:
+    """``answers.coverage`` of the model folder (cached on the report files' mtimes)."""
+    folder = config.models_dir()
+    stamp = []
+    for name in ("report.json", "holdout.json"):
+        try:
+            stamp.append((folder / name).stat().st_mtime_ns)
+        except OSError:
+            stamp.append(None)
+    return _coverage(str(folder), tuple(stamp))
+
+
+def pins() -> list[dict]:
+    """The pinned queries of this session (``compare``)."""
+    return list(st.session_state.get(PINS_KEY, []))
+
+
+def _pin(q: dict, ans: dict) -> None:
+    new, outcome, msg = compare.add_pin(pins(), q, ans)
+    st.session_state[PINS_KEY] = new
+    st.session_state[PIN_MSG_KEY] = (outcome, msg)
+
+
+def pin_button(q: dict, ans: dict) -> None:
+    """ "Pin this query" and the outcome (pinned, already pinned, or the limit reached); the
+    pin is added in the button's callback, so the count on the button is current."""
+    st.button(
+        f"Pin this query ({len(pins())} of {compare.MAX_PINS} pinned)",
+        icon=":material/push_pin:",
+        key="pin_query",
+        on_click=_pin,
+        args=(q, ans),
+    )
+    outcome, msg = st.session_state.pop(PIN_MSG_KEY, (None, None))
+    if msg:
+        (st.warning if outcome == "full" else st.info)(msg)
+
+
+def png_button(label: str, draw, file_name: str, key: str) -> None:
+    """A PNG download of a chart: ``draw()`` returns the bytes when the button is pressed (on
+    its own thread, nothing is drawn on a plain rerun)."""
+    st.download_button(
+        label,
+        data=draw,
+        file_name=file_name,
+        mime="image/png",
+        key=key,
+        on_click="ignore",
+        icon=":material/download:",
+    )
+
+
+def answer_downloads(items: list[tuple[str, dict, dict]], stem: str, key: str) -> None:
+    """CSV and JSON downloads of ``(pin, query, answer)`` items with their provenance."""
+    prov = export.provenance(config.models_dir(), model_hash())
+    c1, c2 = st.columns(2)
+    c1.download_button(
+        "Download CSV",
+        data=export.to_csv(items, prov),
+        file_name=f"{stem}.csv",
+        mime="text/csv",
+        key=f"{key}_csv",
+        on_click="ignore",
+        icon=":material/download:",
+    )
+    c2.download_button(
+        "Download JSON",
+        data=export.to_json(items, prov),
+        file_name=f"{stem}.json",
+        mime="application/json",
+        key=f"{key}_json",
+        on_click="ignore",
+        icon=":material/download:",
+    )

@@ -15,7 +15,15 @@ import pytest
 
 from csrom.surrogate.analytic import _sobol, dr_truth, vcr_truth
 
-ENV = ("CSROM_DATA", "CSROM_MODELS", "CSROM_APP_RUNS", "CSROM_ACCURACY_COST")
+ENV = (
+    "CSROM_DATA",
+    "CSROM_MODELS",
+    "CSROM_APP_RUNS",
+    "CSROM_ACCURACY_COST",
+    "CSROM_USER_DATA",
+    "CSROM_APP_ADDRESS",
+    "CSROM_FE_TOKEN",
+)
 
 
 def _fake_vcr(scene, fidelity, hint, progress=None, out_dir=None):
@@ -23,11 +31,30 @@ def _fake_vcr(scene, fidelity, hint, progress=None, out_dir=None):
     return {"vcr_m_s": v, "vcr_resolution_m_s": 25.0, "vcr_runs": 4}, {}, None
 
 
+def deformation_truth(d_um: float, v_m_s: float, t_k: float) -> dict:
+    """Stand-in deformation quantities (test data): smooth, positive closed forms derived from
+    ``dr_truth``, so that every deformation surrogate fits."""
+    dr = float(dr_truth(np.array(d_um), np.array(v_m_s)))
+    s = (v_m_s / 1000.0) ** 2
+    h = 2.0 / (3.0 * dr**2)  # volume of a disc of diameter DR D and height h
+    return {
+        "dr": dr,
+        "height_over_d": h,
+        "flattening": 1.0 - h,
+        "splat_width_over_d": 1.0 + 0.95 * (dr - 1.0),
+        "crater_depth_over_d": 0.05 + 0.25 * s,
+        "max_peeq": 1.0 + 2.0 * s,
+        "max_temperature_K": t_k + 180.0 * s,
+        "rebound_velocity_m_s": 5.0 + 0.03 * v_m_s,
+    }
+
+
 def _fake_dr(scene, progress=None, out_dir=None):
     from csrom.campaign.tasks import OUTPUT_COLUMNS
 
     out = {c: 0.0 for c in OUTPUT_COLUMNS["dr"]}
-    out["dr"] = float(dr_truth(np.array(scene.diameter * 1e6), np.array(scene.velocity)))
+    d_um = scene.diameter * 1e6
+    out.update(deformation_truth(d_um, scene.velocity, scene.particle_temperature))
     return out, {}, None
 
 
@@ -122,9 +149,12 @@ def _private_copy(template, env, tmp_path):
 
 @pytest.fixture
 def clean_env(monkeypatch, tmp_path):
-    """No dashboard variables from the outside; job folders under ``tmp_path``."""
+    """No dashboard variables from the outside; job folders and the user store under
+    ``tmp_path``; the app served on localhost (no FE token needed)."""
     for k in ENV:
         monkeypatch.delenv(k, raising=False)
+    monkeypatch.setenv("CSROM_USER_DATA", str(tmp_path / "user"))
+    monkeypatch.setenv("CSROM_APP_ADDRESS", "localhost")
     monkeypatch.setenv("CSROM_APP_RUNS", str(tmp_path / "app_runs"))
     monkeypatch.setenv("CSROM_ACCURACY_COST", str(tmp_path / "accuracy_cost.json"))
     return monkeypatch

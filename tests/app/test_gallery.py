@@ -101,5 +101,21 @@ def test_query_page_shows_the_nearest_training_run_section(own_store):
     plt.imsave(folder / "s.png", np.zeros((8, 8)))
     (folder / INDEX).write_text(json.dumps({"sections": [e]}))
     home = set_number(page("home"), "diameter_um", 45.0)
-    assert home.get("image")
-    assert not any("Cross-sections are kept" in i.value for i in home.info)
+    caption = home.get("image")[0].captions[0]
+    assert caption == (
+        "training run k40: 40 um at 650 m/s, 473 K; differs in diameter 40 um (query 45 um)"
+    )
+    assert not any(i.value.startswith("No cross-section") for i in home.info)
+    # a 60 deg, oxide-coated query is shown the normal, oxide-free run, and told so
+    set_number(home, "impact_angle_deg", 60.0)
+    set_number(home, "oxide_thickness_um", 0.5)
+    caption = home.get("image")[0].captions[0]
+    assert "impact angle 90 deg (query 60 deg), oxide 0 um (query 0.5 um)" in caption
+    # another morphology is not comparable: no picture, a sentence why
+    home.sidebar.selectbox(key="form_morphology").set_value("dodecahedron").run()
+    assert not home.get("image")
+    assert any(
+        i.value.startswith("No cross-section of an FE run of pure aluminium on pure aluminium, "
+                           "dodecahedron")
+        for i in home.info
+    )  # fmt: skip
