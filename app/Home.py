@@ -48,13 +48,13 @@ results, _ = ui.store()
 state = answers.trust_state(ans)
 nearest = panels.nearest_run(results, q, "dr")
 st.subheader("Splat shape, temperature and rebound")
-st.dataframe(
-    labels.table(pd.DataFrame(answers.output_rows(ans, cov, nearest))),
-    hide_index=True,
-    width="stretch",
-)
+rows = answers.output_rows(ans, cov, nearest)
+st.table(labels.table(pd.DataFrame(rows)), hide_index=True)
+near_text = answers.nearest_text(rows, nearest)
+if near_text:
+    st.caption(near_text)
 
-b1, b2, b3 = st.columns([2, 1, 1])
+b1, b2 = st.columns(2)
 with b1:
     ui.pin_button(q, ans)
     if ui.pins():
@@ -87,7 +87,7 @@ with left:
             "threshold, dots: FE runs of this material pair and morphology coloured by "
             "particle temperature (K; the curve is at the query's), red: this query"
         )
-        ui.png_button("PNG", partial(png.band_png, *args, **by), "vcr_vs_diameter.png", "png_vcr")
+        ui.png_button(partial(png.band_png, *args, **by), "vcr_vs_diameter.png", "png_vcr")
     else:
         st.info(no_curve("vcr"))
 with right:
@@ -111,9 +111,7 @@ with right:
         note = plots.peak_note(curve, name)
         if note:
             st.caption(note)
-        ui.png_button(
-            "PNG", partial(png.band_png, *args, **by), f"{name}_vs_velocity.png", "png_dr"
-        )
+        ui.png_button(partial(png.band_png, *args, **by), f"{name}_vs_velocity.png", "png_dr")
     else:
         st.info(no_curve(name))
 
@@ -128,7 +126,7 @@ with left:
         st.altair_chart(plots.window_chart(win, q["velocity_m_s"]), width="stretch")
         st.caption(panels.window_text(win, limit))
         draw = partial(png.window_png, win, q["velocity_m_s"])
-        ui.png_button("PNG", draw, "deposition_window.png", "png_win")
+        ui.png_button(draw, "deposition_window.png", "png_win")
 with right:
     st.subheader("Mid cross-section (PEEQ) of the nearest FE run")
     sec = nearest_section(q, config.app_runs_dir(), gallery_sections(config.data_root()))

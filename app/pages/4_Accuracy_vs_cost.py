@@ -2,7 +2,7 @@
 
 import streamlit as st
 
-from csrom.dashboard import accuracy, config, png, ui
+from csrom.dashboard import accuracy, config, labels, png, ui
 
 st.set_page_config(
     page_title="csrom: accuracy vs cost", page_icon=":material/timer:", layout="wide"
@@ -20,7 +20,7 @@ st.caption(
     f"errors are differences from the finest level (R/{data.get('finest_resolution', '?')})."
 )
 table = accuracy.level_table(data)
-st.dataframe(table.rename(columns={"quantity": "Quantity"}), hide_index=True, width="stretch")
+st.table(table.rename(columns={"quantity": labels.label("quantity")}), hide_index=True)
 for note in accuracy.vcr_notes(data):
     st.info(note[0].upper() + note[1:] + ".")
 long = accuracy.error_vs_time(data)
@@ -28,4 +28,4 @@ if long.empty:
     st.info("The file has no wall times and errors to plot.")
 else:
     st.altair_chart(accuracy.chart(long))
-    ui.png_button("PNG", lambda: png.error_png(long), "accuracy_vs_cost.png", "png_accuracy")
+    ui.png_button(lambda: png.error_png(long), "accuracy_vs_cost.png", "png_accuracy")

@@ -51,4 +51,4 @@ for key, title in titles.items():
         st.caption("no prediction for " + "; ".join(missing))
     x_field, y_title = compare.CHARTS[key]
     draw = partial(png.overlay_png, df, x_field, y_title, colors)
-    ui.png_button("PNG", draw, f"compare_{key}.png", f"png_compare_{key}")
+    ui.png_button(draw, f"compare_{key}.png", f"png_compare_{key}")

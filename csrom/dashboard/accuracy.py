@@ -44,15 +44,26 @@ def table(data: dict) -> pd.DataFrame:
     return df[front + [c for c in df.columns if c not in front]]
 
 
+def _cell(v) -> str:
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return "-"
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
 def level_table(data: dict) -> pd.DataFrame:
     """``table`` turned for the page: one row per quantity (its human label), one column per
-    level (``"R/8"``), so that every level fits the page width."""
+    level (``"R/8"``), so that every level fits the page width; numbers to 4 significant
+    digits, ``-`` where a level has none. The Vcr difference is left out when fewer than two
+    levels have a Vcr (it would compare a level with itself)."""
     df = table(data)
+    if sum(r["vcr_m_s"] is not None for r in vcr_levels(data)) < 2:
+        df = df.drop(columns=[c for c in ("vcr_diff_from_finest_m_s",) if c in df])
     cols = [f"R/{r}" for r in df["resolution"]]
     body = df.drop(columns="resolution").T
     body.columns = cols
+    body = body.map(_cell)
     body.insert(0, "quantity", [label(c) for c in body.index])
-    return body.reset_index(drop=True).astype({c: object for c in cols})
+    return body.reset_index(drop=True)
 
 
 def vcr_levels(data: dict) -> list[dict]:

@@ -25,6 +25,8 @@ from csrom.surrogate.trust import STATE_TEXT, STATES
 
 #: the step of the FE Vcr searches when the store does not say (m/s)
 VCR_GRID_M_S = 25.0
+#: the mark of a value taken from the nearest FE run instead of a surrogate
+NEAREST = "(nearest FE run)"
 
 
 def _finite(v) -> bool:
@@ -206,13 +208,15 @@ def output_rows(ans: dict, cov: dict, nearest: dict | None = None) -> list[dict]
         ``coverage`` of the model folder.
     nearest : dict, optional
         ``panels.nearest_run`` of the deformation runs: its values stand in (labelled so) for
-        a deformation output the surrogates do not predict.
+        a deformation output the surrogates do not predict (the value says so, the source
+        names the run and how it differs from the query).
 
     Returns
     -------
     list of dict
         ``quantity`` (title with unit), ``value``, ``interval``, ``trust`` (state), ``coverage``
-        (text), ``source``.
+        (text), ``source``. A value from the nearest FE run ends with ``NEAREST``; the page
+        names that run once (``nearest_text``).
     """
     rows = []
     v_given = (ans.get("query") or {}).get("velocity_m_s") is not None
@@ -230,10 +234,28 @@ def output_rows(ans: dict, cov: dict, nearest: dict | None = None) -> list[dict]
         if spec.run == "dr" and not v_given:
             row.update(value="needs an impact velocity", source="", trust=None)
         elif not _finite(value):
-            why = output_reasons(ans, name)
-            row["source"] = why[0] if why else "no surrogate for this output"
+            # the quantity column names the output: its reason without the label
+            own = output_reasons(ans, name)
+            # the outputs of one FE run share their inputs: a domain reason is given once
+            shared = [r for o, sp in OUTPUTS.items() if sp.run == spec.run and o != name
+                      for r in output_reasons(ans, o)]  # fmt: skip
+            why = [r.split(": ", 1)[-1] for r in own or shared]
+            if state == "unsupported":
+                why = ["no prediction: fe_core cannot simulate this scene"]
+            row["source"] = why[0] if why else "no prediction for this query"
             fe = (nearest or {}).get("values", {}).get(spec.column) if spec.run == "dr" else None
             if _finite(fe):
-                row.update(value=fmt(fe, spec), source=f"nearest FE run: {nearest['text']}")
+                row["value"] = f"{fmt(fe, spec)} {NEAREST}"
+                row["source"] += "; value of the nearest FE run (named below)"
         rows.append(row)
     return rows
+
+
+def nearest_text(rows: list[dict], nearest: dict | None) -> str | None:
+    """The sentence naming the nearest FE run when ``output_rows`` used its values (None
+    otherwise)."""
+    if nearest is None or not any(str(r["value"]).endswith(NEAREST) for r in rows):
+        return None
+    return (
+        f"Values marked {NEAREST} are those of the nearest FE run of the store: {nearest['text']}."
+    )

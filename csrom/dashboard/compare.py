@@ -13,7 +13,7 @@ import pandas as pd
 
 from csrom.dashboard import plots
 from csrom.dashboard.answers import trust_state
-from csrom.dashboard.labels import label, state_title
+from csrom.dashboard.labels import label
 from csrom.surrogate.model_set import SurrogateSet
 from csrom.surrogate.outputs import OUTPUTS
 
@@ -81,16 +81,18 @@ def remove_pin(pins: list[dict], pid: str) -> list[dict]:
 
 
 def pins_table(pins: list[dict]) -> pd.DataFrame:
-    """One row per pin: the query, the headline outputs with intervals, the trust state (field
-    names; ``labels.table`` names them)."""
+    """One row per pin: the query, every output with its interval (rounded to the output's
+    decimals), the trust state (field names and state keys; ``labels.table`` names them)."""
     rows = []
     for p in pins:
         a = p["answer"]
-        row = {"pin": f"{p['id']}: {p['label']}", "trust": state_title(trust_state(a))}
+        row = {"pin": f"{p['id']}: {p['label']}", "trust": trust_state(a)}
         for spec in OUTPUTS.values():
             for c in (spec.columns[0], spec.columns[2], spec.columns[3]):
-                row[c] = a.get(c)
-        row["p_bond"], row["v_over_vcr"] = a.get("p_bond"), a.get("v_over_vcr")
+                v = a.get(c)
+                row[c] = None if v is None else round(float(v), spec.decimals)
+        for c in ("p_bond", "v_over_vcr"):
+            row[c] = None if a.get(c) is None else round(float(a[c]), 3)
         rows.append(row)
     df = pd.DataFrame(rows)
     # outputs no pin has a value for are left out
@@ -104,28 +106,42 @@ def overlay(pins: list[dict], sset: SurrogateSet) -> dict[str, pd.DataFrame]:
     -------
     dict
         ``vcr`` (Vcr against diameter), ``window`` (P(bond) against velocity), ``dr`` (DR against
-        velocity): each with ``pin`` (``"P1: ..."``), ``x``, ``y`` and, for the surrogate
+        velocity): each with ``pin`` (``"P1: ..."``), ``x``, ``y``, ``query``
+        (True on the pinned query's own point, False on the curve) and, for the surrogate
         curves, ``lo``/``hi``; a pin without a prediction has no rows.
     """
     out = {k: [] for k in CHARTS}
     for p in pins:
-        q, name = p["query"], f"{p['id']}: {p['label']}"
+        q, name, a = p["query"], f"{p['id']}: {p['label']}", p["answer"]
+        v = q.get("velocity_m_s")
         c = plots.vcr_vs_diameter(q, sset)
-        out["vcr"].append(c.assign(pin=name))
-        if q.get("velocity_m_s") is not None:
-            out["dr"].append(plots.dr_vs_velocity(q, sset).assign(pin=name))
-        w = plots.deposition_window(q, sset, p["answer"])
+        out["vcr"].append(c.assign(pin=name, query=False))
+        out["vcr"] += _mark(name, q["diameter_um"], a.get("vcr_m_s"))
+        if v is not None:
+            out["dr"].append(plots.dr_vs_velocity(q, sset).assign(pin=name, query=False))
+            out["dr"] += _mark(name, v, a.get("dr"))
+        w = plots.deposition_window(q, sset, a)
         if not w.empty:
             out["window"].append(
-                pd.DataFrame({"pin": name, "x": w["velocity_m_s"], "y": w["p_bond"]})
+                pd.DataFrame({"pin": name, "x": w["velocity_m_s"], "y": w["p_bond"]}).assign(
+                    query=False
+                )
             )
+            out["window"] += _mark(name, v, a.get("p_bond"))
     frames = {}
     for k, parts in out.items():
         df = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
         if not df.empty:
             df = df[pd.to_numeric(df["y"], errors="coerce").notna()].reset_index(drop=True)
-        frames[k] = df if not df.empty else pd.DataFrame(columns=["pin", "x", "y"])
+        frames[k] = df if not df.empty else pd.DataFrame(columns=["pin", "x", "y", "query"])
     return frames
+
+
+def _mark(pin: str, x, y) -> list[pd.DataFrame]:
+    """The pinned query's own point on a chart (none without a value)."""
+    if x is None or y is None:
+        return []
+    return [pd.DataFrame({"pin": [pin], "x": [float(x)], "y": [float(y)], "query": [True]})]
 
 
 def pin_colors(pins: list[dict]) -> dict[str, str]:
@@ -153,12 +169,13 @@ def overlay_chart(frame: pd.DataFrame, key: str, colors: dict[str, str]):
         alt.Tooltip("x:Q", title=x_title, format=".4g"),
         alt.Tooltip("y:Q", title=y_title, format=".4g"),
     ]
-    base = alt.Chart(frame)
+    is_query = frame["query"].astype(bool) if "query" in frame else False
+    curve, marks = alt.Chart(frame[~is_query]), alt.Chart(frame[is_query])
     layers = []
     if "lo" in frame and frame["lo"].notna().any():
-        layers.append(
-            base.mark_area(opacity=0.15).encode(x=x, y=alt.Y("lo:Q", title=y_title), y2="hi:Q",
-                                                color=color)
-        )  # fmt: skip
-    layers.append(base.mark_line().encode(x=x, y=y, color=color, tooltip=tips))
+        band = curve.mark_area(opacity=0.15)
+        layers.append(band.encode(x=x, y=alt.Y("lo:Q", title=y_title), y2="hi:Q", color=color))
+    layers.append(curve.mark_line().encode(x=x, y=y, color=color, tooltip=tips))
+    point = marks.mark_point(filled=True, size=90, shape="diamond")
+    layers.append(point.encode(x=x, y=y, color=color, tooltip=tips))
     return alt.layer(*layers).properties(height=300)

@@ -49,7 +49,7 @@ OTHER = {
     "failed": "Failed runs",
     "total": "All runs",
     # answers
-    "p_bond": "P(bond) at the impact velocity (-)",
+    "p_bond": "P(bond) (-)",
     "v_over_vcr": "v / Vcr (-)",
     "trust": "Trust state",
     "reasons": "Reasons",

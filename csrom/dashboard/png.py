@@ -79,14 +79,17 @@ def window_png(window: pd.DataFrame, v_now: float | None) -> bytes:
 
 def overlay_png(frame: pd.DataFrame, x_field: str, y_title: str, colors: dict) -> bytes:
     """A pinned-queries overlay (``compare.overlay``) as a PNG: one colour per pin, the band
-    where the frame has ``lo``/``hi``."""
+    where the frame has ``lo``/``hi``, a diamond at each pinned query."""
     fig, ax = _figure()
     for pin, g in frame.groupby("pin", sort=False):
         col = colors.get(pin)
-        x = g["x"].to_numpy(float)
-        if {"lo", "hi"} <= set(g.columns) and np.isfinite(g["lo"].to_numpy(float)).any():
-            ax.fill_between(x, g["lo"], g["hi"], color=col, alpha=0.15)
-        ax.plot(x, g["y"], color=col, label=pin)
+        mark = g["query"].astype(bool) if "query" in g else np.zeros(len(g), dtype=bool)
+        c, m = g[~mark], g[mark]
+        x = c["x"].to_numpy(float)
+        if {"lo", "hi"} <= set(c.columns) and np.isfinite(c["lo"].to_numpy(float)).any():
+            ax.fill_between(x, c["lo"].astype(float), c["hi"].astype(float), color=col, alpha=0.15)
+        ax.plot(x, c["y"].astype(float), color=col, label=pin)
+        ax.plot(m["x"].astype(float), m["y"].astype(float), "D", color=col)
     ax.set_xlabel(label(x_field))
     ax.set_ylabel(y_title)
     ax.legend(fontsize=7)

@@ -127,10 +127,10 @@ def coverage_verdict(coverage: float | None) -> str:
     if coverage is None:
         return "no coverage figure"
     if coverage >= 0.9:
-        return f"{coverage:.0%}: intervals calibrated (about 95 % expected)"
+        return f"{100 * coverage:.0f} %: intervals calibrated (about 95 % expected)"
     if coverage >= 0.75:
-        return f"{coverage:.0%}: intervals somewhat over-confident"
-    return f"{coverage:.0%}: intervals over-confident, trust the band less"
+        return f"{100 * coverage:.0f} %: intervals somewhat over-confident"
+    return f"{100 * coverage:.0f} %: intervals over-confident, trust the band less"
 
 
 def domain_table(card_set: dict) -> pd.DataFrame:

@@ -21,6 +21,8 @@ QUERY_KEY = "csrom_query"
 PINS_KEY = "csrom_pins"
 PIN_MSG_KEY = "csrom_pin_message"
 RUN_FE_PAGE = "pages/1_Run_FE_now.py"
+#: the label of every chart's PNG download
+PNG_LABEL = "Download chart (PNG)"
 
 
 @st.cache_resource(max_entries=4, show_spinner=False)
@@ -185,7 +187,7 @@ def pin_button(q: dict, ans: dict) -> None:
         (st.warning if outcome == "full" else st.info)(msg)
 
 
-def png_button(label: str, draw, file_name: str, key: str) -> None:
+def png_button(draw, file_name: str, key: str, label: str = PNG_LABEL) -> None:
     """A PNG download of a chart: ``draw()`` returns the bytes when the button is pressed (on
     its own thread, nothing is drawn on a plain rerun)."""
     st.download_button(

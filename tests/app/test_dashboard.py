@@ -132,10 +132,20 @@ def test_output_rows_name_every_output_and_stand_in_runs():
     assert vcr["value"] == "540 m/s" and vcr["source"] == "surrogate"
     assert vcr["interval"] == "95 %: 510 to 560 m/s"
     h = rows[OUTPUTS["height_over_d"].title]
-    assert h["value"] == "0.210" and h["source"].startswith("nearest FE run: 42 um")
+    assert h["value"] == "0.210 (nearest FE run)"
+    assert h["source"] == (
+        "no surrogate for x (no h/D model was trained); value of the nearest FE run (named below)"
+    )
+    assert answers.nearest_text(list(rows.values()), near) == (
+        "Values marked (nearest FE run) are those of the nearest FE run of the store: 42 um at "
+        "677 m/s, 473 K; differs in ...."
+    )
+    assert answers.nearest_text(answers.output_rows(dict(ans, height_over_d=0.2), {}), near) is None
     assert h["trust"] == "fe_advised"
     t = rows[OUTPUTS["max_temperature_K"].title]  # neither surrogate nor FE value
     assert t["value"] == "no prediction"
+    off = answers.output_rows(dict(ans, trust_height_over_d="unsupported"), {}, near)[2]
+    assert off["source"].startswith("no prediction: fe_core cannot simulate this scene; value")
     no_v = answers.output_rows(dict(ans, query={"velocity_m_s": None}), {})
     assert no_v[1]["value"] == "needs an impact velocity" and no_v[1]["trust"] is None
 
@@ -241,8 +251,14 @@ def test_overlay_export_and_png(shared_store):
         names = list(dict.fromkeys(frames[key]["pin"]))
         assert [n[:2] for n in names] == ["P1", "P2"], key  # P3 (unsupported) has no curve
         compare.overlay_chart(frames[key], key, compare.pin_colors(pins)).to_dict()
+    marks = frames["vcr"][frames["vcr"]["query"].astype(bool)]
+    assert list(marks["x"]) == [40.0, 60.0]
+    assert list(marks["y"]) == [p["answer"]["vcr_m_s"] for p in pins[:2]]
     tab = compare.pins_table(pins)
-    assert list(tab["trust"]) == ["Answer", "Answer", "Unsupported"]
+    assert list(tab["trust"]) == ["answer", "answer", "unsupported"]
+    shown = labels.table(tab)
+    assert list(shown["Trust state"]) == ["Answer", "Answer", "Unsupported"]
+    assert shown[OUTPUTS["vcr"].title].iloc[0] == round(pins[0]["answer"]["vcr_m_s"])
     prov = export.provenance(config.models_dir())
     assert len(prov["model_hash"]) == 64 and prov["physics_version"]
     assert prov["code_version"].endswith("+physics" + prov["physics_version"])
@@ -403,7 +419,10 @@ def test_accuracy_cost(tmp_path):
     assert list(accuracy.table(one).columns[:1]) == ["resolution"]
     lt = accuracy.level_table(one)
     assert list(lt.columns) == ["quantity", "R/8", "R/12"]
-    assert labels.label("wall_s_vcr") in set(lt["quantity"])
+    row = lt[lt["quantity"] == labels.label("wall_s_vcr")].iloc[0]
+    assert (row["R/8"], row["R/12"]) == ("40", "87")
+    assert labels.label("vcr_diff_from_finest_m_s") not in set(lt["quantity"])  # one Vcr only
+    assert labels.label("vcr_diff_from_finest_m_s") in set(accuracy.level_table(two)["quantity"])
     accuracy.chart(long).to_dict()
     assert png.error_png(long)[:4] == b"\x89PNG"
 

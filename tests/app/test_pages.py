@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from streamlit.testing.v1 import AppTest
 
-from csrom.dashboard import compare, jobs
+from csrom.dashboard import compare, jobs, ui
 from csrom.surrogate.outputs import OUTPUTS
 
 APP = Path(__file__).parents[2] / "app"
@@ -63,7 +63,7 @@ def test_query_page_answers_and_reacts(shared_store):
 
 def test_query_page_shows_every_output_with_labels(shared_store):
     at = set_number(page("home"), "velocity_m_s", 800.0)
-    table = at.dataframe[0].value
+    table = at.table[0].value
     assert list(table.columns) == [
         "Quantity",
         "Value",
@@ -86,7 +86,7 @@ def test_query_page_shows_every_output_with_labels(shared_store):
     assert any("no upper limit in the FE data up to" in c.value for c in at.caption)
     # downloads: the answer as CSV and JSON, a PNG per chart
     names = sorted(d.proto.label for d in at.get("download_button"))
-    assert names == ["Download CSV", "Download JSON", "PNG", "PNG", "PNG"]
+    assert names == ["Download CSV", "Download JSON", *[ui.PNG_LABEL] * 3]
 
 
 def test_query_page_out_of_domain_fe_advised(shared_store):
@@ -150,12 +150,12 @@ def test_query_page_off_a_constant_input_says_why_no_curve(shared_store):
     assert not at.get("vega_lite_chart")
     infos = [i.value for i in at.info]
     assert any(i.startswith("No Vcr curve for this query: Vcr: impact angle 60 deg") for i in infos)
-    table = at.dataframe[0].value
+    table = at.table[0].value
     h = table[table["Quantity"] == OUTPUTS["height_over_d"].title].iloc[0]
-    assert (
-        h["Source"].startswith("nearest FE run: ")
-        and "impact angle 90 deg (query 60 deg)" in (h["Source"])
-    )
+    assert h["Value"].endswith(" (nearest FE run)")
+    assert h["Source"].startswith("impact angle 60 deg differs from the only trained value 90 deg")
+    near = next(c.value for c in at.caption if c.value.startswith("Values marked (nearest FE run)"))
+    assert "impact angle 90 deg (query 60 deg)" in near
 
 
 def test_pin_limit_and_compare_page(shared_store):
@@ -193,7 +193,7 @@ def test_pin_limit_and_compare_page(shared_store):
     spec = json.dumps(charts[0].proto.spec)
     assert all(c in spec for c in compare.COLORS.values())  # coloured by pin
     names = sorted(d.proto.label for d in cmp.get("download_button"))
-    assert names == ["Download CSV", "Download JSON", "PNG", "PNG", "PNG"]
+    assert names == ["Download CSV", "Download JSON", *[ui.PNG_LABEL] * 3]
     cmp.button(key="unpin_P2").click().run()
     assert not cmp.exception
     assert [p["id"] for p in cmp.session_state["csrom_pins"]] == ["P1", "P3", "P4"]
@@ -345,12 +345,16 @@ def test_accuracy_cost_page(shared_store, tmp_path):
     assert "No accuracy-cost table yet" in at.info[0].value
     (tmp_path / "accuracy_cost.json").write_text(json.dumps(_levels(True)))
     at = page("accuracy")
-    table = at.dataframe[0].value
+    table = at.table[0].value
     assert list(table.columns) == ["Quantity", "R/8", "R/12", "R/16"]  # one column per level
     assert "Wall time of the Vcr search (s)" in set(table["Quantity"])
     assert at.get("vega_lite_chart") and not at.info and at.get("download_button")
     (tmp_path / "accuracy_cost.json").write_text(json.dumps(_levels(False)))
     at = page("accuracy")
+    table = at.table[0].value
+    vcr = table[table["Quantity"] == OUTPUTS["vcr"].title].iloc[0]
+    assert (vcr["R/8"], vcr["R/12"], vcr["R/16"]) == ("612.5", "-", "-")
+    assert "Vcr - Vcr of the finest level (m/s)" not in set(table["Quantity"])
     infos = [i.value for i in at.info]
     assert infos[0] == "No Vcr at R/12: the search found no bond up to 1500 m/s."
     assert infos[1].startswith("No Vcr error is plotted: it needs two levels with a Vcr")
