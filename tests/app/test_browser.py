@@ -143,3 +143,27 @@ def test_browser_query_states_pin_compare_export(server, tmp_path):
             )
         finally:
             browser.close()
+
+
+def test_bench_browser_rejects_bad_repeats():
+    from csrom.bench.browser import bench_browser
+    from fe_core.errors import InputError
+
+    with pytest.raises(InputError, match="repeats"):
+        bench_browser(repeats=0)
+
+
+def test_bench_browser_times_input_to_metrics(store_template):
+    """``csrom bench browser`` on the test store, two input changes (the figure itself is
+    measured by the command, not asserted here: the machine may be loaded)."""
+    why = have_browser()
+    if why:
+        pytest.skip(why)
+    from csrom.bench.browser import GOAL_MS, bench_browser
+
+    out = bench_browser(data=store_template, repeats=2)
+    ms = out["input_to_metrics_ms"]
+    assert len(ms["samples"]) == 2 and 0 < ms["min"] <= ms["median"] <= ms["max"]
+    assert out["goal_ms"] == GOAL_MS and out["meets_goal"] == (ms["median"] <= GOAL_MS)
+    assert out["cores"] >= 1 and out["page_ready_s"] > 0
+    json.dumps(out)
