@@ -1,7 +1,12 @@
-"""``csrom campaign run|status``: the command line of FE campaigns.
+"""``csrom campaign run|refine|status``: the command line of FE campaigns.
 
 ``register(subparsers)`` adds the ``campaign`` command to the ``csrom`` parser; ``main`` is the
 same command standalone (``python -m csrom.campaign run FILE ...``).
+
+Without ``--root`` the commands use the default store (``csrom.paths.store_layers``):
+``$CSROM_DATA``, else the user store, written layered over the read-only shipped store, so a
+run of the shipped campaign finds the shipped runs done. ``--root DIR`` targets one store
+explicitly (``--root training_data``: maintainers updating the shipped data).
 """
 
 from __future__ import annotations
@@ -11,13 +16,14 @@ import json
 import shlex
 import sys
 
-DEFAULT_ROOT = "training_data"
+#: ``--root`` when not given: the default store (``csrom.paths.store_layers``)
+DEFAULT_ROOT = None
 
 
 def run_command(args: argparse.Namespace) -> str:
     """The ``csrom campaign run`` command line of parsed ``args`` (for the campaign log)."""
     parts = ["csrom", "campaign", "run", args.file]
-    if args.root != DEFAULT_ROOT:
+    if args.root is not None:
         parts += ["--root", args.root]
     if args.workers is not None:
         parts += ["--workers", str(args.workers)]
@@ -52,7 +58,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(
             f"campaign {out['campaign']}: {out['done']} done, {out['failed']} failed, "
             f"{out['pending']} pending of {out['tasks']} ({out['ran']} run now, "
-            f"{out['skipped_done']} already done) in {out['wall_s']} s"
+            f"{out['skipped_done']} already done) in {out['wall_s']} s; store {out['store']}"
         )
     return 0 if out["pending"] == 0 else 1
 
@@ -93,7 +99,10 @@ def _cmd_refine(args: argparse.Namespace) -> int:
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", help="campaign TOML file (training_data/campaigns/*.toml)")
     p.add_argument(
-        "--root", default=DEFAULT_ROOT, help="training store folder (default training_data)"
+        "--root",
+        default=DEFAULT_ROOT,
+        help="training store folder (default: $CSROM_DATA, else the user store over the "
+        "read-only shipped store; --root training_data writes the shipped store)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -120,7 +129,11 @@ def register(subparsers) -> argparse.ArgumentParser:
     _add_common(f)
     f.add_argument("--add", type=int, required=True, help="new points per output")
     f.add_argument("--output", default=None, help="outputs to refine (comma list; default all)")
-    f.add_argument("--models", default=None, help="model folder (default ROOT/models)")
+    f.add_argument(
+        "--models",
+        default=None,
+        help="model folder (default ROOT/models with --root, else $CSROM_MODELS or the user's)",
+    )
     f.add_argument("--workers", type=int, default=None, help="local processes")
     f.add_argument("--seed", type=int, default=0, help="seed of the candidate set")
     f.set_defaults(func=_cmd_refine)

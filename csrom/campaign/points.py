@@ -53,8 +53,9 @@ def add_points(
     feedstocks : sequence of Feedstock or dict
         Each one fe_core can simulate; no velocity for ``vcr``, a velocity for ``dr``.
     output : "vcr" | "dr"
-    root : path
-        Store root.
+    root : path, ``csrom.paths.Layers`` or None
+        The store written (default: ``$CSROM_DATA``, else the user store over the shipped
+        store; as ``run_campaign``).
     workers, scheduler
         As ``run_campaign``.
     progress : bool
@@ -153,8 +154,9 @@ def run_fe(
         What to compute; default Vcr, plus DR when the query has a velocity.
     campaign : path, mapping or CampaignSpec
         The campaign whose fidelity (mesh resolution, Vcr search grid) and name the runs take.
-    root : path
-        Training store.
+    root : path, ``csrom.paths.Layers`` or None
+        The store written (as ``add_points``); the rows returned are read from its layers (a
+        run already done in the shipped store is returned from there, not run again).
     progress : bool
         Runner progress lines on stderr.
     fe_progress : callable, optional

@@ -36,7 +36,7 @@ def design_domain(spec, output: str) -> dict:
 def refine_campaign(
     spec_or_path,
     add: int,
-    root="training_data",
+    root=None,
     models=None,
     outputs: tuple[str, ...] | None = None,
     workers: int | None = None,
@@ -44,6 +44,11 @@ def refine_campaign(
     progress: bool = True,
 ) -> dict:
     """Pick, run and learn from ``add`` new points per output (module docstring).
+
+    ``root`` is the store written (default: ``$CSROM_DATA``, else the user store over the
+    shipped store, ``csrom.paths.store_layers``); the fit reads all its layers. ``models``
+    default: ``<root>/models`` for an explicit ``root``, else ``csrom.paths.train_models_dir()``
+    (``$CSROM_MODELS``, else the user's models).
 
     Returns
     -------
@@ -54,6 +59,7 @@ def refine_campaign(
     from csrom.campaign.points import add_points
     from csrom.campaign.results import load_results
     from csrom.campaign.runner import as_spec
+    from csrom.paths import as_layers, train_models_dir
     from csrom.surrogate.model_set import SurrogateSet
     from csrom.surrogate.refine import select_refinement_points
     from csrom.surrogate.train import train
@@ -62,26 +68,33 @@ def refine_campaign(
     if isinstance(add, bool) or not isinstance(add, int) or not 1 <= add <= 1000:
         raise InputError("campaign refine", "--add", add, "an integer in [1, 1000]")
     spec = as_spec(spec_or_path)
-    models_dir = Path(models) if models is not None else Path(root) / "models"
+    layers = as_layers(root)
+    if models is not None:
+        models_dir = Path(models)
+    else:
+        models_dir = train_models_dir() if root is None else Path(layers.top) / "models"
     outs = spec.output_names if outputs is None else tuple(outputs)
-    data = load_results(root)
+    data = load_results(layers)
     if data.empty:
         raise InputError(
-            "campaign refine", "store", str(root), "finished FE runs first (csrom campaign run)"
+            "campaign refine",
+            "store",
+            layers.describe(),
+            "finished FE runs first (csrom campaign run)",
         )
     sset = SurrogateSet(random_state=seed).fit(data)
     result: dict = {"campaign": spec.name, "outputs": {}}
     for out in outs:
         domain = design_domain(spec, out)
         points = select_refinement_points(sset, out, domain, add, seed=seed)
-        run = add_points(spec, points, out, root=root, workers=workers, progress=progress)
+        run = add_points(spec, points, out, root=layers, workers=workers, progress=progress)
         result["outputs"][out] = {
             "points": [p.to_dict() for p in points],
             "done": run["done"],
             "failed": run["failed"],
             "wall_s": run["wall_s"],
         }
-    _, report = train(load_results(root), models_dir, seed=seed)
+    _, report = train(load_results(layers), models_dir, seed=seed)
     result["retrained"] = summary(report)
     result["models"] = str(models_dir)
     return result

@@ -158,47 +158,13 @@ def _dtype(column: str) -> str:
     return "float64"
 
 
-def load_results(root="training_data", output=None, include_failed=False):
-    """Training data of a store: one row per done run (pandas DataFrame).
-
-    Parameters
-    ----------
-    root : path
-        Store root (default ``training_data``, relative to the working directory).
-    output : None | "vcr" | "dr"
-        Only runs of that output (default: all).
-    include_failed : bool
-        Also failed runs (output columns NaN), with two extra columns ``status`` and ``error``.
-        Failed runs are never training data: leave this False for training.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Columns: every Feedstock field (``Feedstock.to_dict()``; ``velocity_m_s`` NaN for
-        vcr runs), ``output``, ``resolution``, ``key``, ``code_version``, ``wall_s``,
-        ``campaign``, then ``vcr_m_s``, ``vcr_resolution_m_s``, ``vcr_runs`` and ``dr``,
-        ``flattening``, ``height_over_d``, ``splat_width_over_d``, ``crater_depth_over_d``,
-        ``max_peeq``, ``max_temperature_K``, ``rebound_velocity_m_s`` (NaN where not
-        applicable; ``vcr_runs`` is float for that reason). Rows follow the manifest
-        (registration order).
-    """
-    import pandas as pd
-
-    if output is not None and output not in OUTPUT_COLUMNS:
-        raise InputError("load_results", "output", output, "None, 'vcr' or 'dr'")
-    root = Path(root)
-    if not root.is_dir():
-        raise InputError(
-            "load_results", "root", str(root), "an existing training-data folder (manifest.sqlite)"
-        )
+def _store_records(root: Path, output, include_failed: bool, columns: list) -> list[dict]:
+    """The rows of one store's done (and failed) runs, as dicts of ``columns``."""
     from csrom.materials import load_from_store
 
     load_from_store(root)  # the names of the user materials of its runs
-    columns = list(result_columns())
-    if include_failed:
-        columns += ["status", "error"]
     if not manifest.manifest_path(root).is_file():
-        return _empty_frame(columns)
+        return []
     conn = manifest.connect(root, create=False)
     try:
         statuses = ("done", "failed") if include_failed else ("done",)
@@ -215,11 +181,10 @@ def load_results(root="training_data", output=None, include_failed=False):
         if r["status"] == "done":
             path = result_path(root, r["output"], r["key"])
             if not path.is_file():
-                warnings.warn(f"done run {r['key']} has no result file {path}", stacklevel=2)
+                warnings.warn(f"done run {r['key']} has no result file {path}", stacklevel=3)
                 continue
             rec = read_result(path)
-            if include_failed:
-                rec.update(status="done", error=None)
+            rec.update(status="done", error=None)
         else:
             rec = json.loads(r["params"])
             fid = json.loads(r["fidelity"])
@@ -233,7 +198,78 @@ def load_results(root="training_data", output=None, include_failed=False):
                 status="failed",
                 error=r["error"],
             )
-        records.append({c: rec.get(c) for c in columns})
+        records.append({c: rec.get(c) for c in columns + ["status"]})
+    return records
+
+
+def _merge(layers: list[list[dict]]) -> list[dict]:
+    """One record per key over stores in read order (shipped first): the first done record
+    wins, a done record replaces a failed one, a later store never replaces a done run."""
+    out: list[dict] = []
+    where: dict = {}
+    for records in layers:
+        for rec in records:
+            i = where.get(rec["key"])
+            if i is None:
+                where[rec["key"]] = len(out)
+                out.append(rec)
+            elif out[i]["status"] != "done" and rec["status"] == "done":
+                out[i] = rec
+    return out
+
+
+def load_results(root=None, output=None, include_failed=False):
+    """Training data of a store: one row per done run (pandas DataFrame).
+
+    Parameters
+    ----------
+    root : path, ``csrom.paths.Layers`` or None
+        Store root; the user store (and None: ``$CSROM_DATA``, else the user store) is read
+        layered over the shipped store (``csrom.paths.store_layers``): rows of both, the shipped
+        row first when a key is in both (a user run never replaces a shipped one; a done run
+        replaces a failed one).
+    output : None | "vcr" | "dr"
+        Only runs of that output (default: all).
+    include_failed : bool
+        Also failed runs (output columns NaN), with two extra columns ``status`` and ``error``.
+        Failed runs are never training data: leave this False for training.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns: every Feedstock field (``Feedstock.to_dict()``; ``velocity_m_s`` NaN for
+        vcr runs), ``output``, ``resolution``, ``key``, ``code_version``, ``wall_s``,
+        ``campaign``, then ``vcr_m_s``, ``vcr_resolution_m_s``, ``vcr_runs`` and ``dr``,
+        ``flattening``, ``height_over_d``, ``splat_width_over_d``, ``crater_depth_over_d``,
+        ``max_peeq``, ``max_temperature_K``, ``rebound_velocity_m_s`` (NaN where not
+        applicable; ``vcr_runs`` is float for that reason). Rows follow the manifests
+        (registration order; lower stores first).
+
+    Raises
+    ------
+    InputError
+        Bad ``output``; no store folder exists.
+    """
+    import pandas as pd
+
+    from csrom.paths import as_layers
+
+    if output is not None and output not in OUTPUT_COLUMNS:
+        raise InputError("load_results", "output", output, "None, 'vcr' or 'dr'")
+    layers = as_layers(root)
+    stores = [Path(p) for p in layers.stores if Path(p).is_dir()]
+    if not stores:
+        raise InputError(
+            "load_results",
+            "root",
+            str(layers.top),
+            "an existing training-data folder (manifest.sqlite)",
+        )
+    columns = list(result_columns())
+    if include_failed:
+        columns += ["status", "error"]
+    merged = _merge([_store_records(s, output, include_failed, columns) for s in stores])
+    records = [{c: rec.get(c) for c in columns} for rec in merged]
     if not records:
         return _empty_frame(columns)
     df = pd.DataFrame.from_records(records, columns=columns)
@@ -244,3 +280,15 @@ def load_results(root="training_data", output=None, include_failed=False):
         elif dt == "int64":
             df[c] = df[c].astype("int64")
     return df
+
+
+def find_result(root, output: str, key: str) -> Path | None:
+    """The result file of run ``key`` in the first store of ``root``'s layers that has it
+    (lower stores first, as ``load_results``), or None."""
+    from csrom.paths import as_layers
+
+    for store in as_layers(root).stores:
+        path = result_path(store, output, key)
+        if path.is_file():
+            return path
+    return None

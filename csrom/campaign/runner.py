@@ -6,6 +6,11 @@ task (``running``) when a worker is about to start it, and when the worker's rec
 writes the result file atomically and only then marks the run ``done`` (or ``failed`` with its
 reason) in one manifest transaction. Finished runs are skipped on a re-run; a killed campaign
 resumes where it stopped (``csrom.campaign.store.recover``). Workers only compute.
+
+The store written is ``root`` (default: ``$CSROM_DATA``, else the user store); a user store is
+written layered over the read-only shipped store (``csrom.paths.store_layers``): a task finished
+there counts as finished and is not run again (a failed one only with ``retry_failed``), and the
+Vcr hints come from both.
 """
 
 from __future__ import annotations
@@ -26,13 +31,16 @@ from csrom.campaign.hints import nearest_vcr
 from csrom.campaign.log import record_campaign_log
 from csrom.campaign.progress import Progress
 from csrom.campaign.spec import CampaignSpec, load_spec, spec_from_dict
-from csrom.campaign.store import recover, runner_lock
+from csrom.campaign.store import finished_below, recover, runner_lock
 from csrom.campaign.tasks import campaign_tasks
 from csrom.materials import save_to_store
+from csrom.paths import Layers, as_layers
 from csrom.version import code_version
 from fe_core.errors import InputError
 
-DEFAULT_ROOT = "training_data"
+#: the default store: None, resolved by ``csrom.paths.store_layers`` ($CSROM_DATA, else the
+#: user store over the shipped store)
+DEFAULT_ROOT = None
 
 
 class CampaignAborted(RuntimeError):
@@ -61,8 +69,8 @@ def _unique(tasks) -> list:
     return out
 
 
-def _known_vcr(root: Path) -> list:
-    df = results.load_results(root, output="vcr")
+def _known_vcr(layers: Layers) -> list:
+    df = results.load_results(layers, output="vcr")
     fs = results.feedstock_fields()
     return [({f: r[f] for f in fs}, r["vcr_m_s"]) for r in df.to_dict("records")]
 
@@ -87,12 +95,14 @@ def _record(root: Path, conn, task, rec: dict) -> str:
 
 
 def _execute(
-    root: Path, conn, todo: list, backend, prog: Progress, fe_progress=None, out_dir=None
+    layers: Layers, conn, todo: list, backend, prog: Progress, fe_progress=None, out_dir=None
 ) -> None:
-    """Keep ``backend.window`` tasks in flight until ``todo`` is exhausted."""
+    """Keep ``backend.window`` tasks in flight until ``todo`` is exhausted (results into
+    ``layers.top``)."""
     extra = {} if fe_progress is None else {"progress": fe_progress}
     host, pid = socket.gethostname(), os.getpid()
-    known = _known_vcr(root) if any(t.output == "vcr" for t in todo) else []
+    root = layers.top
+    known = _known_vcr(layers) if any(t.output == "vcr" for t in todo) else []
     queue = list(todo)
     in_flight: dict = {}
     try:
@@ -138,11 +148,14 @@ def task_folder(task) -> str:
     return f"{task.output}_{task.key[:12]}"
 
 
-def _counts(conn, keys) -> dict:
+def _counts(conn, keys, below: dict) -> dict:
+    """Statuses of ``keys``: done below wins, else this store's, else failed below, else
+    pending."""
     st = manifest.statuses(conn, keys)
     out = {s: 0 for s in manifest.STATUSES}
     for k in keys:
-        out[st.get(k, "pending")] += 1
+        status = "done" if below.get(k) == "done" else st.get(k) or below.get(k) or "pending"
+        out[status] += 1
     return out
 
 
@@ -167,8 +180,10 @@ def run_tasks(
     ``fe_progress(velocity, analysis, t, t_end, cycle)`` receives the progress of every FE
     analysis (``execute.run_task``); it needs ``workers=0`` (the tasks run in this process).
     ``out_dir``: every task writes its FE output files into ``out_dir / task_folder(task)``.
+    ``root``: a path, ``csrom.paths.Layers`` or None (see ``run_campaign``).
     """
-    root = Path(root)
+    layers = as_layers(root)
+    root = Path(layers.top)
     if fe_progress is not None and (workers != 0 or scheduler is not None):
         raise InputError(
             "run_tasks", "fe_progress", fe_progress, "None unless workers=0 and no scheduler"
@@ -194,13 +209,15 @@ def run_tasks(
         stack.callback(conn.close)
         recovered = recover(root, conn)
         save_to_store(root, [n for t in tasks for n in t.material_names])
-        manifest.register(conn, tasks)
+        below = finished_below(layers, keys)
+        skip = {k for k, s in below.items() if s == "done" or not retry_failed}
+        manifest.register(conn, [t for t in tasks if t.key not in skip])
         if retry_failed:
             st = manifest.statuses(conn, keys)
             manifest.reset_pending(conn, [k for k in keys if st.get(k) == "failed"])
         st = manifest.statuses(conn, keys)
-        todo = [t for t in tasks if st.get(t.key) == "pending"]
-        before = _counts(conn, keys)
+        todo = [t for t in tasks if t.key not in skip and st.get(t.key) == "pending"]
+        before = _counts(conn, keys, below)
         backend = make_backend(stack, workers, scheduler, len(todo)) if todo else None
         entry.update(
             workers=None if backend is None else backend.window,
@@ -215,13 +232,13 @@ def run_tasks(
         status = "interrupted"
         try:
             if todo:
-                _execute(root, conn, todo, backend, prog, fe_progress, out_dir)
+                _execute(layers, conn, todo, backend, prog, fe_progress, out_dir)
             status = "finished"
         except CampaignAborted:
             status = "error"
             raise
         finally:
-            after = _counts(conn, keys)
+            after = _counts(conn, keys, below)
             entry.update(
                 finished=manifest.now_iso(),
                 wall_s=round(time.perf_counter() - t0, 2),
@@ -233,6 +250,7 @@ def run_tasks(
     return {
         "campaign": spec.name,
         "root": str(root),
+        "store": layers.describe(),
         "tasks": len(tasks),
         "done": after["done"],
         "failed": after["failed"],
@@ -262,8 +280,10 @@ def run_campaign(
     ----------
     spec_or_path : CampaignSpec, path or mapping
         The campaign (a TOML file is read and validated with ``load_spec``).
-    root : path
-        Store root (default ``training_data``).
+    root : path, ``csrom.paths.Layers`` or None
+        The store written. Default ``$CSROM_DATA``, else the user store, which is written
+        layered over the read-only shipped store (runs finished there are not run again);
+        ``"training_data"`` writes the shipped store itself (maintainers).
     workers : int, optional
         Local worker processes (default ``min(tasks, cores)``; 0 runs in this process). With
         ``scheduler``: at most this many tasks in flight.
@@ -281,7 +301,8 @@ def run_campaign(
     Returns
     -------
     dict
-        ``campaign``, ``root``, ``tasks``, ``done``, ``failed``, ``pending``,
+        ``campaign``, ``root`` (the store written), ``store`` (its description, with the
+        store below it), ``tasks``, ``done``, ``failed``, ``pending``,
         ``skipped_done`` (done before this call), ``ran``, ``recovered``, ``backend``,
         ``code_version``, ``wall_s``.
 

@@ -1,6 +1,7 @@
-"""A training store on disk: the runner lock and crash recovery.
+"""A training store on disk: the runner lock, crash recovery, runs finished in lower stores.
 
-Layout of a store root (default ``training_data/``)::
+Layout of a store root (the user store by default, the shipped ``training_data/`` when named;
+``csrom.paths``)::
 
     manifest.sqlite              one row per run (csrom.campaign.manifest)
     results/<output>/<key>.parquet   one file per done run (csrom.campaign.results)
@@ -23,7 +24,7 @@ from pathlib import Path
 from csrom.campaign import manifest, results
 from csrom.campaign.results import load_results
 
-__all__ = ["load_results", "recover", "runner_active", "runner_lock"]
+__all__ = ["finished_below", "load_results", "recover", "runner_active", "runner_lock"]
 from fe_core.errors import InputError
 
 LOCK_NAME = ".runner.lock"
@@ -87,6 +88,29 @@ def runner_active(root: str | Path) -> bool:
         return False
     finally:
         os.close(fd)
+
+
+def finished_below(layers, keys) -> dict:
+    """``{key: "done" | "failed"}`` of the given keys finished in the read-only stores below
+    ``layers.top`` (``csrom.paths.Layers``; done in any of them wins over failed).
+
+    The runner counts these as finished: a campaign into the user store does not repeat a run
+    of the shipped store (a failed one only with ``retry_failed``).
+    """
+    out: dict = {}
+    keys = list(keys)
+    for store in layers.lower:
+        if not manifest.manifest_path(store).is_file():
+            continue
+        conn = manifest.connect(store, create=False)
+        try:
+            found = manifest.statuses(conn, keys)
+        finally:
+            conn.close()
+        for key, status in found.items():
+            if status == "done" or (status == "failed" and key not in out):
+                out[key] = status
+    return out
 
 
 def recover(root: str | Path, conn) -> dict:
