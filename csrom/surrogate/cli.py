@@ -21,12 +21,19 @@ def _fail(exc: InputError) -> int:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
+    from csrom.paths import store_layers, train_models_dir
     from csrom.surrogate.train import load_training_data, train
     from csrom.surrogate.validation import format_report, summary
 
+    layers = store_layers(args.data)  # the user store is read over the shipped store
+    if args.models:
+        models = Path(args.models)
+    elif args.data is not None:
+        models = Path(args.data) / "models"
+    else:
+        models = train_models_dir()  # $CSROM_MODELS, else <user store>/models
     try:
-        models = Path(args.models) if args.models else Path(args.data) / "models"
-        results = load_training_data(args.data)
+        results = load_training_data(layers)
         sset, report = train(results, models, seed=args.seed)
     except InputError as exc:
         return _fail(exc)
@@ -108,8 +115,18 @@ def _cmd_predict(args: argparse.Namespace) -> int:
 def register(subparsers) -> None:
     """Add ``train`` and ``predict`` to an ``argparse`` subparsers object."""
     t = subparsers.add_parser("train", help="fit the surrogates on the FE results and validate")
-    t.add_argument("--data", default="training_data", help="training-data folder (campaign store)")
-    t.add_argument("--models", default=None, help="model folder (default DATA/models)")
+    t.add_argument(
+        "--data",
+        default=None,
+        help="training store (default: $CSROM_DATA, else the user store over the shipped "
+        "store; --data training_data trains on the shipped store alone)",
+    )
+    t.add_argument(
+        "--models",
+        default=None,
+        help="model folder (default DATA/models with --data, else $CSROM_MODELS or "
+        "<user store>/models)",
+    )
     t.add_argument("--seed", type=int, default=0, help="seed of optimiser restarts and CV folds")
     t.add_argument("--json", action="store_true", help="print one JSON object")
     t.set_defaults(func=_cmd_train)

@@ -13,21 +13,30 @@ from fe_core.errors import InputError
 DEFAULT_DATA = "training_data"
 
 
-def load_training_data(root: str = DEFAULT_DATA, output: str | None = None) -> pd.DataFrame:
-    """Finished FE runs from the campaign store (``csrom.campaign.store.load_results``, imported
-    here, lazily)."""
-    try:
-        from csrom.campaign.store import load_results
-    except ImportError:
-        try:
-            from csrom.campaign.results import load_results
-        except ImportError as exc:  # pragma: no cover - the store ships with csrom.campaign
-            raise InputError(
-                "csrom train", "--data", root, f"a campaign store (csrom.campaign: {exc})"
-            ) from None
-    if not Path(root).exists():
-        raise InputError("csrom train", "--data", root, "an existing training-data folder")
-    return load_results(root=root, output=output)
+def load_training_data(root=None, output: str | None = None) -> pd.DataFrame:
+    """Finished FE runs of the training data (``csrom.campaign.results.load_results``).
+
+    Parameters
+    ----------
+    root : path, ``csrom.paths.Layers`` or None
+        A store; the user store (and None: ``$CSROM_DATA``, else the user store) is read
+        layered over the shipped store (``csrom.paths.store_layers``).
+    output : None | "vcr" | "dr"
+
+    Raises
+    ------
+    InputError
+        No store folder exists (names ``--data`` and the folders looked at).
+    """
+    from csrom.campaign.results import load_results
+    from csrom.paths import as_layers
+
+    layers = as_layers(root)
+    if not any(Path(p).exists() for p in layers.stores):
+        raise InputError(
+            "csrom train", "--data", layers.describe(), "an existing training-data folder"
+        )
+    return load_results(root=layers, output=output)
 
 
 def train(
