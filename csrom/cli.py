@@ -42,7 +42,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_app(args: argparse.Namespace) -> int:
     from csrom.dashboard.launch import run_app
 
-    return int(run_app(port=args.port, headless=args.headless))
+    return int(
+        run_app(
+            port=args.port, headless=args.headless, address=args.address, fe_token=args.fe_token
+        )
+    )
 
 
 def _cmd_gallery(args: argparse.Namespace) -> int:
@@ -273,14 +277,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--queries", type=int, default=100_000, help="batch size (surrogate)")
     b.set_defaults(func=_cmd_bench)
 
-    ap = sub.add_parser("app", help="start the dashboard (Streamlit) on the training data")
-    ap.add_argument("--port", type=int, default=8501, help="local port (default 8501)")
-    ap.add_argument(
-        "--headless",
-        action="store_true",
-        default=None,
-        help="do not open a browser (default: headless when not run from a terminal)",
-    )
+    from csrom.dashboard.launch import add_arguments as app_arguments
+
+    ap = sub.add_parser("app", help="start the dashboard (Streamlit; localhost unless --address)")
+    app_arguments(ap)
     ap.set_defaults(func=_cmd_app)
 
     g = sub.add_parser(

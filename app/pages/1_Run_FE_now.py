@@ -1,13 +1,20 @@
-"""Run FE now: the query's FE run in the background, into the store, then a refit."""
+"""Run FE now: the query's FE run in the background, into the user store, then a refit."""
 
 import pandas as pd
 import streamlit as st
 
-from csrom.dashboard import config, jobs, ui
+from csrom.dashboard import config, jobs, ui, ui_fe
 from csrom.dashboard.data import store_busy
-from csrom.dashboard.fe_job import training_resolution
+from csrom.dashboard.fe_job import job_resolutions
 from csrom.dashboard.models import answer
-from csrom.dashboard.runs import comparison, fe_support, job_rows
+from csrom.dashboard.runs import (
+    comparison,
+    fe_cost,
+    fe_support,
+    job_estimate_s,
+    job_rows,
+    refit_cost,
+)
 from csrom.feedstock import Feedstock
 
 st.set_page_config(
@@ -16,10 +23,12 @@ st.set_page_config(
 st.title("Run FE now")
 st.caption(
     "Runs the query with fe_core in the background (this page stays usable), adds the "
-    "result to the training store and refits the surrogates."
+    "result to your store and refits your surrogates."
 )
 JOB = "csrom_job"
 runs_dir = config.app_runs_dir()
+rule = ui_fe.fe_rule()
+user = ui_fe.visitor()
 
 q, err = ui.current_query()
 if err:
@@ -29,7 +38,7 @@ sset = ui.models()
 ans = answer(q, sset) if sset is not None else None
 st.markdown(f"**Query:** {Feedstock.from_dict(q).describe()}")
 if ans is not None:
-    ui.trust_badge(ans)
+    ui.trust_badge(ans, link=False)  # no link to this page itself
 else:
     ui.no_models_message()
 
@@ -38,6 +47,7 @@ if not ok:
     st.error("fe_core cannot simulate this feedstock yet: " + "; ".join(why))
     st.stop()
 
+ui_fe.access_notice(rule)
 flagged = (ans or {}).get("fe_scene") or {}
 default = flagged.get("outputs") or ["dr"]
 c1, c2 = st.columns(2)
@@ -48,21 +58,27 @@ want_dr = c2.checkbox(
     f"Deformation run at {q['velocity_m_s']:g} m/s (one impact)", value="dr" in default
 )
 outputs = [o for o, w in (("vcr", want_vcr), ("dr", want_dr)) if w]
-res = {o: training_resolution(config.models_dir(), o)[0] for o in outputs}
-st.caption(
-    "Fidelity: the training resolution of each model card ("
-    + ", ".join(f"{o}: {r if r else 'campaign default'}" for o, r in res.items())
-    + " elements per particle radius)."
-)
+res = job_resolutions(config.layers(), config.models_dir(), outputs)
+results, _ = ui.store()
+statuses = jobs.list_jobs(runs_dir)
+refit_s = refit_cost(statuses)
+if outputs:
+    st.caption(
+        "Fidelity: the training resolution of each model card ("
+        + ", ".join(f"{o}: R/{r}" for o, r in res.items())
+        + "). Estimated duration, from the wall time of the finished runs at that fidelity:"
+    )
+ui_fe.estimates([fe_cost(results, o, res[o]) for o in outputs], refit_s)
 if store_busy(config.data_root()):
-    st.info("A campaign is running into the training store: a new FE job waits until it ends.")
-busy = jobs.active_jobs(runs_dir)
-if busy:
-    st.info(f"{len(busy)} FE job(s) queued or running on this machine: a new job waits its turn.")
-if st.button("Run FE now", type="primary", disabled=not outputs):
-    folder = jobs.submit(q, outputs, ans, runs_dir, config.data_root(), config.models_dir())
-    st.session_state[JOB] = str(folder)
-    st.rerun()
+    st.info("A campaign is running into the store: a new FE job waits until it ends.")
+new_s = job_estimate_s(outputs, res, results, refit_s) if outputs else None
+ui_fe.queue_panel(rule, runs_dir, results, user, new_s)
+if st.button("Run FE now", type="primary", disabled=not outputs or not rule.enabled):
+    folder = ui_fe.start_job(rule, q, outputs, ans, user)
+    if folder is not None:
+        st.session_state[JOB] = str(folder)
+        st.rerun()
+ui_fe.where_runs_go()
 
 folder = st.session_state.get(JOB)
 if folder:
@@ -75,9 +91,8 @@ if folder:
         st.subheader(f"Job {stj['id']}")
         if stj["state"] in jobs.ACTIVE:
             st.progress(frac or 0.0, text=text)
-            if st.button("Cancel this job"):
-                jobs.cancel(folder)
-                st.rerun(scope="app")
+            if st.button("Cancel this job", disabled=not ui_fe.allowed(rule)):
+                ui_fe.cancel_job(rule, folder)
             return
         if active:  # finished since the page was drawn: redraw everything (new models)
             st.rerun(scope="app")
@@ -95,7 +110,7 @@ if folder:
     job_panel()
 
 st.subheader("FE jobs of this app")
-rows = job_rows(jobs.list_jobs(runs_dir))
+rows = job_rows(statuses, user)
 if rows:
     st.dataframe(pd.DataFrame(rows), hide_index=True)
 else:

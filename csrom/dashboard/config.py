@@ -1,13 +1,21 @@
-"""Where the dashboard reads and writes: models, training store, app FE runs, accuracy-cost.
+"""Where the dashboard reads and writes: stores, models, app FE runs, accuracy-cost.
 
-Every folder can be set by an environment variable (the tests use temporary ones):
+The folders follow ``csrom.paths`` (its docstring has the precedence): by default the app reads
+the user store layered over the read-only shipped store, its FE jobs write into the user store
+and refit the user's models, and its job folders go to ``<user store>/app_runs``. Every folder
+can be set by an environment variable (the tests use temporary ones):
 
-* ``CSROM_MODELS``: surrogate models (default ``<data>/models``, as ``csrom train``);
-* ``CSROM_DATA``: training store root (default ``training_data``, relative to the working
-  directory, else the repository's);
-* ``CSROM_APP_RUNS``: FE runs made from the app, one folder each (default ``<data>/app_runs``);
+* ``CSROM_USER_DATA``: the user store (default the platform data folder,
+  ``csrom.paths.platform_data_dir``);
+* ``CSROM_DATA``: one explicit store instead, read and written alone (unless it is the user
+  store);
+* ``CSROM_MODELS``: surrogate models read and refitted (default: the written store's models
+  when trained, else the shipped models; refits write ``<written store>/models``);
+* ``CSROM_APP_RUNS``: FE runs made from the app, one folder each (default
+  ``<written store>/app_runs``);
 * ``CSROM_ACCURACY_COST``: the ``csrom accuracy-cost --json`` file (default the first of
-  ``<data>/accuracy_cost.json`` and ``docs/accuracy_cost.json`` that exists).
+  ``<store>/accuracy_cost.json`` over the stores read and ``docs/accuracy_cost.json`` that
+  exists).
 """
 
 from __future__ import annotations
@@ -15,23 +23,51 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
-MODEL_FILE = "surrogates.joblib"
+from csrom import paths
+from csrom.paths import MODEL_FILE, REPO, Layers
+
+__all__ = [
+    "MODEL_FILE",
+    "NO_MODELS",
+    "REPO",
+    "accuracy_cost_path",
+    "app_runs_dir",
+    "data_root",
+    "have_models",
+    "layers",
+    "models_dir",
+    "models_stamp",
+    "refit_models_dir",
+    "shipped_root",
+]
+
+
+def layers() -> Layers:
+    """The stores the app reads (``csrom.paths.store_layers()``): top written, lower read only."""
+    return paths.store_layers()
 
 
 def data_root() -> Path:
-    """Training store root: ``$CSROM_DATA``, else ``./training_data``, else the repository's."""
-    env = os.environ.get("CSROM_DATA")
-    if env:
-        return Path(env)
-    here = Path("training_data")
-    return here if here.is_dir() else REPO / "training_data"
+    """The store the app's FE jobs write into (``layers().top``): ``$CSROM_DATA``, else the
+    user store. ``csrom.campaign.load_results`` of it reads its layers."""
+    return layers().top
+
+
+def shipped_root() -> Path:
+    """The shipped store (``csrom.paths.shipped_store``): campaigns, gallery, accuracy-cost."""
+    return paths.shipped_store()
 
 
 def models_dir() -> Path:
-    """Surrogate model folder: ``$CSROM_MODELS``, else ``<data_root>/models``."""
-    env = os.environ.get("CSROM_MODELS")
-    return Path(env) if env else data_root() / "models"
+    """Surrogate model folder read: ``csrom.paths.default_models_dir()``."""
+    return paths.default_models_dir()
+
+
+def refit_models_dir() -> Path:
+    """Where an app FE job's refit writes: ``csrom.paths.train_models_dir()`` (the user's
+    models by default, never the shipped ones unless ``$CSROM_DATA`` or ``$CSROM_MODELS``
+    name them)."""
+    return paths.train_models_dir()
 
 
 def app_runs_dir() -> Path:
@@ -45,7 +81,8 @@ def accuracy_cost_path() -> Path:
     env = os.environ.get("CSROM_ACCURACY_COST")
     if env:
         return Path(env)
-    for p in (data_root() / "accuracy_cost.json", REPO / "docs" / "accuracy_cost.json"):
+    stores = reversed(layers().stores)  # the written store first, then the shipped one
+    for p in [s / "accuracy_cost.json" for s in stores] + [REPO / "docs" / "accuracy_cost.json"]:
         if p.is_file():
             return p
     return data_root() / "accuracy_cost.json"

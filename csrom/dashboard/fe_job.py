@@ -1,18 +1,22 @@
 """Worker of one dashboard FE job: ``python -m csrom.dashboard.fe_job <job folder>``.
 
 1. waits for the machine's FE queue lock (one app FE job at a time);
-2. runs each requested output into the training store with ``csrom.campaign.points.run_fe``
-   (the implementation behind ``csrom.api.run_fe``: same store, lock, keys, log and failure
-   handling as a campaign), in this process, at the training fidelity of that output's model
-   card and the fidelity settings of the campaign the card names
-   (``<data>/campaigns/<name>.toml``), under the campaign name ``dashboard``; while a campaign
-   runner holds the store (``csrom.campaign.store.StoreBusy``), it waits and says so;
-3. refits the surrogates on the whole store (``csrom.surrogate.train.train``) into the model
-   folder: the app's ``st.cache_resource`` is keyed on the model file, so every page sees the
-   new models at its next run;
+2. runs each requested output into the store written (the user store by default, layered over
+   the read-only shipped store: a run the shipped store has is not repeated) with
+   ``csrom.campaign.points.run_fe`` (the implementation behind ``csrom.api.run_fe``: same store,
+   lock, keys, log and failure handling as a campaign), in this process, at the training
+   fidelity of that output's model card and the fidelity settings of the campaign the card
+   names (``<store>/campaigns/<name>.toml`` of the first store that has it), under the campaign
+   name ``dashboard``; while a campaign runner holds the store
+   (``csrom.campaign.store.StoreBusy``), it waits and says so;
+3. refits the surrogates on every store read (``csrom.surrogate.train.train``) into the job's
+   model folder (the user's models by default, never the shipped ones): the app's
+   ``st.cache_resource`` is keyed on the model file, so every page sees the new models at its
+   next run;
 4. writes ``result.json``: FE values, the surrogate answer before the run, the PEEQ
    cross-sections written by the FE runs (``section_peeq.png``, one folder per velocity under
-   ``<job folder>/fe``).
+   ``<job folder>/fe``), the refit outcome and its wall time (``refit_s``, for the queue's
+   estimates).
 
 Progress: every FE analysis reports ``(analysis, t / t_end)`` into ``status.json`` through
 ``run_fe``'s ``fe_progress`` callback. ``$CSROM_DASHBOARD_REFIT_RESTARTS`` sets the optimiser
@@ -30,6 +34,7 @@ import traceback
 from pathlib import Path
 
 from csrom.dashboard.jobs import QUEUE_LOCK, RESULT_FILE, STATUS_FILE, read_json, write_json
+from csrom.paths import Layers, as_layers
 
 APP_CAMPAIGN = "dashboard"
 DEFAULT_RESOLUTION = 8
@@ -69,21 +74,28 @@ def training_resolution(models_dir: Path, output: str) -> tuple[int | None, list
     return card.get("resolution"), list(card.get("campaigns") or [])
 
 
-def app_spec(data_root: Path, models_dir: Path, output: str):
+def app_spec(data_root: Path | Layers, models_dir: Path, output: str):
     """Campaign spec of an app run of ``output``: the fidelity of the card's campaign (or of
-    the first campaign file in the store, or the default), at the card's resolution, named
-    ``dashboard``."""
+    the first campaign file in the stores, or the default), at the card's resolution, named
+    ``dashboard``. ``data_root``: a store or ``Layers`` (campaign files looked up in the store
+    written first, then in the ones below)."""
     from csrom.campaign.spec import load_spec, spec_from_dict
 
     res, names = training_resolution(models_dir, output)
-    folder = Path(data_root) / "campaigns"
-    files = [folder / f"{n}.toml" for n in names if (folder / f"{n}.toml").is_file()]
-    files += sorted(folder.glob("*.toml")) if folder.is_dir() else []
+    folders = [Path(p) / "campaigns" for p in reversed(as_layers(data_root).stores)]
+    files = [f / f"{n}.toml" for n in names for f in folders if (f / f"{n}.toml").is_file()]
+    for folder in folders:
+        files += sorted(folder.glob("*.toml")) if folder.is_dir() else []
     base = load_spec(files[0]) if files else spec_from_dict(_DEFAULT_SPEC)
     fid = base.fidelity
     if res is not None:
         fid = dataclasses.replace(fid, resolution=int(res))
     return dataclasses.replace(base, name=APP_CAMPAIGN, fidelity=fid)
+
+
+def job_resolutions(data_root: Path | Layers, models_dir: Path, outputs) -> dict:
+    """``{output: elements per radius}`` an app job of ``outputs`` runs at (``app_spec``)."""
+    return {o: int(app_spec(data_root, models_dir, o).fidelity.resolution) for o in outputs}
 
 
 def _progress(rep: Reporter):
@@ -134,7 +146,8 @@ def _run_outputs(job: dict, folder: Path, rep: Reporter) -> list[dict]:
     from csrom.campaign.points import run_fe
     from csrom.campaign.store import StoreBusy
 
-    root, models_dir, outputs = Path(job["data_root"]), Path(job["models_dir"]), job["outputs"]
+    root, outputs = job_layers(job), job["outputs"]
+    models_read = Path(job.get("models_read") or job["models_dir"])
     frames = []
     for i, out in enumerate(outputs):
         stage = {"vcr": "critical-velocity search", "dr": "deformation run"}[out]
@@ -146,7 +159,7 @@ def _run_outputs(job: dict, folder: Path, rep: Reporter) -> list[dict]:
             analysis=None,
             fraction=0.0,
         )
-        spec = app_spec(root, models_dir, out)
+        spec = app_spec(root, models_read, out)
         waited = 0.0
         while True:
             try:
@@ -173,14 +186,19 @@ def _run_outputs(job: dict, folder: Path, rep: Reporter) -> list[dict]:
     return _fe_values(root, frames)
 
 
-def _fe_values(root: Path, frames) -> list[dict]:
+def job_layers(job: dict) -> Layers:
+    """The stores of a job: ``data_root`` written, over its read-only ``lower`` stores."""
+    return Layers(Path(job["data_root"]), tuple(Path(p) for p in job.get("lower") or ()))
+
+
+def _fe_values(root: Layers, frames) -> list[dict]:
     """Plain rows (NaN as None) of the runs, with the velocities a Vcr search ran (from the
-    run's result file: its per-velocity detail)."""
+    run's result file, in whichever store has it: its per-velocity detail)."""
     import json
 
     import pandas as pd
 
-    from csrom.campaign.results import read_result, result_path
+    from csrom.campaign.results import find_result, read_result
 
     cols = ["key", "output", "status", "error", "vcr_m_s", "dr", "resolution", "wall_s"]
     rows = []
@@ -188,14 +206,15 @@ def _fe_values(root: Path, frames) -> list[dict]:
         row = {c: (None if r.get(c) != r.get(c) else r.get(c)) for c in cols}  # NaN -> None
         detail = {}
         if row["status"] == "done":
-            stored = read_result(result_path(root, row["output"], row["key"]))
+            stored = read_result(find_result(root, row["output"], row["key"]))
             detail = json.loads(stored.get("detail_json") or "{}")
         row["velocities"] = detail.get("velocities") or []
         rows.append(row)
     return rows
 
 
-def _refit(root: Path, models_dir: Path) -> dict:
+def _refit(root: Layers, models_dir: Path) -> dict:
+    """Refit on every store of ``root`` into ``models_dir``, as ``csrom train`` does."""
     from csrom.campaign.results import load_results
     from csrom.surrogate.train import train
     from fe_core.errors import InputError
@@ -217,16 +236,19 @@ def run_job(folder: Path) -> int:
         rep.update(state="failed", message="no job.json in the job folder")
         return 2
     rep.update(state="queued", message="waiting for the FE queue (one app FE job at a time)")
-    root, models_dir = Path(job["data_root"]), Path(job["models_dir"])
+    root, models_dir = job_layers(job), Path(job["models_dir"])
     lock_path = folder.parent / QUEUE_LOCK
     fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX)
+        rep.update(run_started=time.time())  # the queue's estimates count from here
         fe = _run_outputs(job, folder, rep)
         sections = _sections(folder / "fe", job["query"], fe)
         if any(r["status"] == "done" for r in fe):
             rep.update(state="refitting", message="refitting the surrogates on the store")
+            t0 = time.perf_counter()
             refit = _refit(root, models_dir)
+            refit["refit_s"] = round(time.perf_counter() - t0, 2)
         else:  # nothing new to learn from
             refit = {"retrained": False, "train_error": None}
         result = {"fe": fe, "old_answer": job.get("old_answer"), "sections": sections, **refit}

@@ -6,22 +6,40 @@ returns at once, other sessions are not blocked and the job outlives the browser
 take a machine-wide queue lock (``.fe_queue.lock``, flock) before any FE: one FE job runs at a
 time, later ones wait as ``queued``. The page polls ``status.json`` (written atomically by the
 worker); ``result.json`` holds the FE values, the prediction before the run and the refit.
+
+The queue is bounded (``csrom.dashboard.access``: per user and in total); ``submit`` checks the
+bounds and creates the job under ``.submit.lock`` (flock), so two sessions cannot both take the
+last place. Every active job can be cancelled (``cancel``: SIGTERM to its worker's session).
 """
 
 from __future__ import annotations
 
 import datetime as _dt
+import fcntl
 import json
 import os
 import signal
 import subprocess
 import sys
+import time
 import uuid
+from contextlib import contextmanager
 from pathlib import Path
+
+from csrom.dashboard import access
+from fe_core.errors import InputError
 
 JOB_FILE, STATUS_FILE, RESULT_FILE, LOG_FILE = "job.json", "status.json", "result.json", "log.txt"
 QUEUE_LOCK = ".fe_queue.lock"
+SUBMIT_LOCK = ".submit.lock"
 ACTIVE = ("queued", "running", "refitting")
+#: a job whose worker has not written its pid after this long never started
+START_TIMEOUT_S = 60.0
+
+
+class QueueFull(InputError):
+    """A new job would exceed the queue bounds (``csrom.dashboard.access``); ``allowed`` says
+    which and what to do."""
 
 
 def write_json(path: Path, data) -> None:
@@ -39,6 +57,24 @@ def read_json(path: Path) -> dict | None:
         return None
 
 
+@contextmanager
+def _submit_lock(runs_dir: Path):
+    """Hold ``<runs_dir>/.submit.lock`` (exclusive, waiting): bound check and job creation are
+    one step for every session of the machine."""
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    fd = os.open(runs_dir / SUBMIT_LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
+def _worker_env() -> dict:
+    """The worker's environment: this one without the FE token (the worker needs none)."""
+    return {k: v for k, v in os.environ.items() if k != access.TOKEN_ENV}
+
+
 def submit(
     query: dict,
     outputs: list[str],
@@ -46,6 +82,11 @@ def submit(
     runs_dir: str | Path,
     data_root: str | Path,
     models_dir: str | Path,
+    *,
+    user: str | None = None,
+    lower: tuple | list = (),
+    models_read: str | Path | None = None,
+    resolutions: dict | None = None,
 ) -> Path:
     """Start a background FE job for ``query``; returns its folder.
 
@@ -58,34 +99,90 @@ def submit(
     old_answer : dict, optional
         The surrogate answer before the run (shown beside the FE value).
     runs_dir, data_root, models_dir : path
-        Job folders, training store root, surrogate model folder (refitted after the run).
+        Job folders, the training store written, the model folder refitted after the run.
+    user : str, optional
+        ``access.user_key`` of the visitor (default the local user's): the per-user bound.
+    lower : sequence of path
+        Read-only stores below ``data_root`` (the shipped store): their runs count as done,
+        the refit reads them too.
+    models_read : path, optional
+        The models the page answered from (their cards give the fidelity); default
+        ``models_dir``.
+    resolutions : dict, optional
+        ``{output: elements per radius}`` the job will run at (for the queue's estimates).
+
+    Raises
+    ------
+    QueueFull
+        The visitor has ``access.MAX_ACTIVE_PER_USER`` active jobs, or the machine
+        ``access.MAX_ACTIVE_TOTAL``; nothing is started.
     """
     runs_dir = Path(runs_dir)
-    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    folder = runs_dir / f"{stamp}-{uuid.uuid4().hex[:6]}"
-    folder.mkdir(parents=True)
-    job = {
-        "id": folder.name,
-        "query": query,
-        "outputs": list(outputs),
-        "old_answer": old_answer,
-        "data_root": str(Path(data_root).resolve()),
-        "models_dir": str(Path(models_dir).resolve()),
-        "submitted": _dt.datetime.now().isoformat(timespec="seconds"),
-    }
-    write_json(folder / JOB_FILE, job)
-    write_json(folder / STATUS_FILE, {"state": "queued", "message": "starting the worker"})
-    with open(folder / LOG_FILE, "ab") as log:
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "csrom.dashboard.fe_job", str(folder)],
-            stdin=subprocess.DEVNULL,
-            stdout=log,
-            stderr=subprocess.STDOUT,
-            start_new_session=True,
-            cwd=os.getcwd(),
-        )
-    (folder / "pid").write_text(str(proc.pid))
+    user = user or access.user_key(None)
+    with _submit_lock(runs_dir):
+        active = active_jobs(runs_dir)
+        why = access.queue_refusal(active, user)
+        if why is not None:
+            raise QueueFull("Run FE now", "queue", f"{len(active)} active jobs", why)
+        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+        folder = runs_dir / f"{stamp}-{uuid.uuid4().hex[:6]}"
+        folder.mkdir(parents=True)
+        job = {
+            "id": folder.name,
+            "query": query,
+            "outputs": list(outputs),
+            "old_answer": old_answer,
+            "data_root": str(Path(data_root).resolve()),
+            "lower": [str(Path(p).resolve()) for p in lower],
+            "models_dir": str(Path(models_dir).resolve()),
+            "models_read": str(Path(models_read or models_dir).resolve()),
+            "resolutions": dict(resolutions or {}),
+            "user": user,
+            "submitted": _dt.datetime.now().isoformat(timespec="seconds"),
+        }
+        write_json(folder / JOB_FILE, job)
+        write_json(folder / STATUS_FILE, {"state": "queued", "message": "starting the worker"})
+        try:
+            with open(folder / LOG_FILE, "ab") as log:
+                proc = subprocess.Popen(
+                    [sys.executable, "-m", "csrom.dashboard.fe_job", str(folder)],
+                    stdin=subprocess.DEVNULL,
+                    stdout=log,
+                    stderr=subprocess.STDOUT,
+                    start_new_session=True,
+                    cwd=os.getcwd(),
+                    env=_worker_env(),
+                )
+        except OSError as exc:
+            write_json(folder / STATUS_FILE, {"state": "failed", "message": f"no worker: {exc}"})
+            raise
+        (folder / "pid").write_text(str(proc.pid))
     return folder
+
+
+def submit_app_job(
+    query: dict, outputs: list[str], old_answer: dict | None, user: str | None = None
+) -> Path:
+    """``submit`` with the app's folders (``csrom.dashboard.config``): what the Run FE page's
+    button calls. The run goes to ``config.data_root()`` (the user store, over the read-only
+    shipped store), the refit to ``config.refit_models_dir()``, the job folder under
+    ``config.app_runs_dir()``, at the fidelity of the models the page reads."""
+    from csrom.dashboard import config
+    from csrom.dashboard.fe_job import job_resolutions
+
+    layers, models_read = config.layers(), config.models_dir()
+    return submit(
+        query,
+        outputs,
+        old_answer,
+        config.app_runs_dir(),
+        layers.top,
+        config.refit_models_dir(),
+        user=user,
+        lower=layers.lower,
+        models_read=models_read,
+        resolutions=job_resolutions(layers, models_read, outputs),
+    )
 
 
 def _alive(pid: int) -> bool:
@@ -117,7 +214,9 @@ def status(folder: str | Path) -> dict:
             pid = int((folder / "pid").read_text())
         except (OSError, ValueError):
             pid = None
-        if pid is not None and not _alive(pid):
+        if pid is None and _age_s(folder / JOB_FILE) > START_TIMEOUT_S:
+            st.update(state="failed", message="the worker never started")
+        elif pid is not None and not _alive(pid):
             st2 = read_json(folder / STATUS_FILE) or st  # it may have just finished
             if st2.get("state") in ACTIVE:
                 st.update(
@@ -128,6 +227,13 @@ def status(folder: str | Path) -> dict:
     if st["state"] == "done":
         st["result"] = read_json(folder / RESULT_FILE)
     return st
+
+
+def _age_s(path: Path) -> float:
+    try:
+        return time.time() - path.stat().st_mtime
+    except OSError:
+        return 0.0
 
 
 def list_jobs(runs_dir: str | Path) -> list[dict]:
