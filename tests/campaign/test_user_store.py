@@ -57,7 +57,7 @@ def tree_digest(folder: Path) -> dict:
 
 
 def test_platform_data_dir():
-    home = Path("/home/u")
+    home = Path("HOME")  # a stand-in home folder
     linux = paths.platform_data_dir("linux", {}, home)
     assert linux == home / ".local" / "share" / "csrom"
     assert paths.platform_data_dir("linux", {"XDG_DATA_HOME": "/x"}, home) == Path("/x/csrom")
