@@ -17,6 +17,7 @@ from csrom.dashboard.data import load_store
 from csrom.dashboard.models import load_set
 
 FORM_KEY = "form_"
+FORM_BACKUP = "csrom_form_values"
 QUERY_KEY = "csrom_query"
 PINS_KEY = "csrom_pins"
 PIN_MSG_KEY = "csrom_pin_message"
@@ -60,16 +61,19 @@ def no_models_message() -> None:
     st.info(config.NO_MODELS.format(folder=config.models_dir()))
 
 
-def _keep_widget_state() -> None:
-    # widget values survive a page switch only if re-assigned (Streamlit drops unrendered keys)
-    for k in list(st.session_state.keys()):
-        if isinstance(k, str) and k.startswith(FORM_KEY):
-            st.session_state[k] = st.session_state[k]
+def _initial(name: str, default) -> None:
+    """Give a form widget its value before it is drawn, when Streamlit has none: the last value
+    of this session (``FORM_BACKUP``: Streamlit drops the state of a widget a run does not
+    draw, e.g. on a page without the form or a field the morphology hides), else ``default``.
+    Widgets whose state exists are left alone: re-assigning them every run would make every
+    rerun resend them (about 0.1 s more from an input change to the metrics)."""
+    k = FORM_KEY + name
+    if k not in st.session_state:
+        st.session_state[k] = st.session_state.get(FORM_BACKUP, {}).get(name, default)
 
 
 def query_form() -> dict:
     """The query inputs in the sidebar (units in the labels); returns field -> value."""
-    _keep_widget_state()
     d = query.DEFAULTS
     side = st.sidebar
     side.header("Feedstock query")
@@ -80,17 +84,14 @@ def query_form() -> dict:
         return FORM_KEY + name
 
     def num(name, step, fmt="%g"):
-        if key(name) not in st.session_state:
-            st.session_state[key(name)] = float(d[name])
+        _initial(name, float(d[name]))
         form[name] = side.number_input(query.LABELS[name], step=step, format=fmt, key=key(name))
 
     for name in ("particle_material", "substrate_material"):
-        if key(name) not in st.session_state:
-            st.session_state[key(name)] = d[name]
+        _initial(name, d[name])
         form[name] = side.selectbox(query.LABELS[name], mats, key=key(name))
     num("diameter_um", 5.0)
-    if key("morphology") not in st.session_state:
-        st.session_state[key("morphology")] = d["morphology"]
+    _initial("morphology", d["morphology"])
     form["morphology"] = side.selectbox(
         query.LABELS["morphology"], list(query.morphologies()), key=key("morphology")
     )
@@ -103,6 +104,7 @@ def query_form() -> dict:
     num("particle_temperature_K", 10.0)
     num("substrate_temperature_K", 10.0)
     num("velocity_m_s", 25.0)
+    st.session_state[FORM_BACKUP] = {**st.session_state.get(FORM_BACKUP, {}), **form}
     return form
 
 

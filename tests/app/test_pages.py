@@ -361,3 +361,16 @@ def test_accuracy_cost_page(shared_store, tmp_path):
     assert at.get("vega_lite_chart")  # the DR error (accuracy.error_vs_time has no Vcr rows)
     (tmp_path / "accuracy_cost.json").write_text("{not json")
     assert "not valid JSON" in page("accuracy").info[0].value
+
+
+def test_form_values_survive_a_page_without_the_form(shared_store):
+    """Streamlit drops the state of widgets a run does not draw (the Compare page has no form):
+    back on the Query page the form gives them their last values."""
+    at = set_number(page("home"), "diameter_um", 60.0)
+    set_number(at, "velocity_m_s", 800.0)
+    at.switch_page("pages/5_Compare.py").run()
+    assert not at.exception and "No pinned queries yet" in at.info[0].value
+    at.switch_page("Home.py").run()
+    assert not at.exception
+    assert at.sidebar.number_input(key="form_diameter_um").value == 60.0
+    assert at.sidebar.number_input(key="form_velocity_m_s").value == 800.0
