@@ -29,6 +29,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         from csrom.bench.surrogate import bench_surrogate
 
         out = bench_surrogate(models=args.models, n_queries=args.queries)
+    elif args.target == "browser":
+        from csrom.bench.browser import bench_browser
+
+        out = bench_browser(data=args.data, repeats=args.repeats)
     else:  # pragma: no cover - argparse restricts choices
         raise InputError("csrom bench", "target", args.target, "'fe' or 'surrogate'")
     if args.json:
@@ -256,7 +260,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     b = sub.add_parser("bench", help="print performance figures as JSON")
-    b.add_argument("target", choices=["fe", "impact", "surrogate"], help="what to benchmark")
+    b.add_argument(
+        "target", choices=["fe", "impact", "surrogate", "browser"], help="what to benchmark"
+    )
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.add_argument("--elements", type=int, default=110_592, help="element count (fe)")
     b.add_argument("--cycles", type=int, default=30, help="timed cycles per configuration (fe)")
@@ -275,6 +281,8 @@ def build_parser() -> argparse.ArgumentParser:
     _subcycle_arg(b, "(impact)")
     b.add_argument("--models", default=None, help="model folder (surrogate)")
     b.add_argument("--queries", type=int, default=100_000, help="batch size (surrogate)")
+    b.add_argument("--data", default=None, help="training store served (browser)")
+    b.add_argument("--repeats", type=int, default=10, help="input changes timed (browser)")
     b.set_defaults(func=_cmd_bench)
 
     from csrom.dashboard.launch import add_arguments as app_arguments

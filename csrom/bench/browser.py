@@ -9,7 +9,9 @@ between two values, so every change is a real one. One JSON object:
 - ``input_to_metrics_ms``: ``median``, ``p90``, ``min``, ``max`` and the ``samples``;
 - ``goal_ms`` (200) and ``meets_goal`` (median within it);
 - ``page_ready_s``: ``goto`` to the first Vcr metric (server warm-up included);
-- ``cores``, ``data`` (the training store served), ``repeats``.
+- ``cores``, ``load_average`` (1-minute, before and after: other work on the machine slows
+  the browser and the server alike), ``data`` and ``models`` (what the app served),
+  ``repeats``.
 
 Needs python ``playwright`` and ``/usr/bin/chromium`` (``apt-get install chromium``); traffic
 goes to 127.0.0.1 only, the loop is bounded by ``repeats`` and ``timeout_s``.
@@ -175,6 +177,7 @@ def bench_browser(data: str | Path | None = None, repeats: int = 10, timeout_s: 
     from csrom.dashboard import config
 
     root = Path(data) if data is not None else config.data_root()
+    load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="csrom-bench-browser-") as tmp:
         env = dict(os.environ, CSROM_DATA=str(root), CSROM_APP_RUNS=str(Path(tmp) / "runs"))
         if data is not None:
@@ -206,7 +209,9 @@ def bench_browser(data: str | Path | None = None, repeats: int = 10, timeout_s: 
         "meets_goal": med <= GOAL_MS,
         "page_ready_s": round(ready, 2),
         "cores": os.cpu_count(),
+        "load_average": [round(load_before, 2), round(os.getloadavg()[0], 2)],
         "data": str(root),
+        "models": str(root / "models") if data is not None else str(config.models_dir()),
         "repeats": repeats,
     }
 

@@ -165,5 +165,6 @@ def test_bench_browser_times_input_to_metrics(store_template):
     ms = out["input_to_metrics_ms"]
     assert len(ms["samples"]) == 2 and 0 < ms["min"] <= ms["median"] <= ms["max"]
     assert out["goal_ms"] == GOAL_MS and out["meets_goal"] == (ms["median"] <= GOAL_MS)
-    assert out["cores"] >= 1 and out["page_ready_s"] > 0
+    assert out["cores"] >= 1 and out["page_ready_s"] > 0 and len(out["load_average"]) == 2
+    assert out["models"] == str(store_template / "models")
     json.dumps(out)
