@@ -270,8 +270,8 @@ def test_run_fe_page_runs_job_stores_and_refits(tiny_store, clean_env):
     df = load_results(own_store, output="dr")
     assert (df["campaign"] == "dashboard").sum() == 1
     home = set_number(page("home"), "diameter_um", 90.0)
-    assert home.get("image")
-    assert not any("Cross-sections are kept" in i.value for i in home.info)
+    assert home.get("image")[0].captions[0].startswith("app run ")
+    assert not any(i.value.startswith("No cross-section") for i in home.info)
 
 
 def test_training_data_page(shared_store):
