@@ -129,7 +129,8 @@ with left:
         ui.png_button(draw, "deposition_window.png", "png_win")
 with right:
     st.subheader("Mid cross-section (PEEQ) of the nearest FE run")
-    sec = nearest_section(q, config.app_runs_dir(), gallery_sections(config.data_root()))
+    gallery = [e for root in config.layers().stores for e in gallery_sections(root)]
+    sec = nearest_section(q, config.app_runs_dir(), gallery)
     pair = f"{q['particle_material']} on {q['substrate_material']}, {q['morphology']}"
     if sec is None:
         st.info(
