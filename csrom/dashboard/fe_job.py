@@ -214,14 +214,18 @@ def _fe_values(root: Layers, frames) -> list[dict]:
 
 
 def _refit(root: Layers, models_dir: Path) -> dict:
-    """Refit on every store of ``root`` into ``models_dir``, as ``csrom train`` does."""
+    """Refit on every store of ``root`` into ``models_dir``, as ``csrom train`` does (the
+    stores, written one first, also give the accuracy-cost study and the held-out runs)."""
     from csrom.campaign.results import load_results
     from csrom.surrogate.train import train
     from fe_core.errors import InputError
 
     restarts = int(os.environ.get("CSROM_DASHBOARD_REFIT_RESTARTS", "3"))
+    stores = [str(p) for p in reversed(root.stores)]
     try:
-        sset, _ = train(load_results(root), models_dir, n_restarts_optimizer=restarts)
+        sset, _ = train(
+            load_results(root), models_dir, n_restarts_optimizer=restarts, data_root=stores
+        )
     except InputError as exc:
         return {"retrained": False, "train_error": str(exc)}
     return {"retrained": True, "train_error": None, "n_points": dict(sset.n_points_)}

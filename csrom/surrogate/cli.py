@@ -34,19 +34,28 @@ def _cmd_train(args: argparse.Namespace) -> int:
         models = train_models_dir()  # $CSROM_MODELS, else <user store>/models
     try:
         results = load_training_data(layers)
-        sset, report = train(results, models, seed=args.seed)
+        roots = [str(p) for p in reversed(layers.stores)]  # the store written first
+        sset, report = train(results, models, seed=args.seed, data_root=roots)
     except InputError as exc:
         return _fail(exc)
+    held = models / "holdout.json"
+    held = json.loads(held.read_text()) if held.is_file() else None
     if args.json:
         out = {
             "models": str(models),
             "n_points": {k: int(v) for k, v in sset.n_points_.items()},
             "resolution": sset.resolution_,
             "report": summary(report),
+            "holdout": None if held is None else {k: v for k, v in held.items() if k != "points"},
         }
         print(json.dumps(out, indent=2, default=float))
     else:
+        from csrom.surrogate.holdout import format_holdout
+
         print(format_report(report))
+        if held is not None:
+            print(f"\ntrust rule on the held-out FE runs of {held['store']}:")
+            print(format_holdout(held))
         print(f"models, cards, report.json and parity PNGs written to {models}")
     return 0
 
@@ -79,19 +88,30 @@ def _query_from_args(args: argparse.Namespace) -> dict:
 
 
 def _text(out: dict) -> str:
-    def pm(mean, sd, lo, hi, unit):
-        if mean is None:
-            return "no prediction"
-        return f"{mean:.4g} +/- {sd:.2g} {unit}(95 %: {lo:.4g} to {hi:.4g})"
+    """The answer as the terminal shows it: the trust state first, then every output with its
+    honest 95 % interval and own state, the reasons and the FE commands."""
+    from csrom.surrogate.outputs import OUTPUTS
+    from csrom.surrogate.trust import STATE_TEXT, STATE_TITLES
 
-    lines = [
-        f"Vcr          {pm(out['vcr_m_s'], out['vcr_std_m_s'], out['vcr_lo_m_s'], out['vcr_hi_m_s'], 'm/s ')}",
-        f"DR           {pm(out['dr'], out['dr_std'], out['dr_lo'], out['dr_hi'], '')}",
-    ]
+    state = out["trust"]
+    lines = [f"{STATE_TITLES[state]}: {STATE_TEXT[state]}"]
+    for name, spec in OUTPUTS.items():
+        st = out.get(f"trust_{name}")
+        if st is None:
+            continue
+        mean, _, lo, hi = (out[c] for c in spec.columns)
+        unit = f" {spec.unit}" if spec.unit else ""
+        if mean is None:
+            value = "no prediction"
+        else:
+            d = spec.decimals
+            value = f"{mean:.{d}f}{unit} (95 %: {lo:.{d}f} to {hi:.{d}f}{unit})"
+        lines.append(f"{spec.title:44s} {value:36s} [{STATE_TITLES[st]}]")
     if out["p_bond"] is not None:
-        lines.append(f"P(bond)      {out['p_bond']:.3f}   (v / Vcr = {out['v_over_vcr']:.3f})")
-    lines.append(f"needs FE     {'yes' if out['needs_fe'] else 'no'}")
+        lines.append(f"{'P(bond) at this velocity':44s} {out['p_bond']:.3f} (v / Vcr = "
+                     f"{out['v_over_vcr']:.3f})")  # fmt: skip
     lines += [f"  - {r}" for r in out["reasons"]]
+    lines += [f"  - note: {r}" for r in out.get("notes") or []]
     scene = out["fe_scene"]
     if scene:
         lines += [f"  run: {c}" for c in scene["commands"]]
@@ -131,7 +151,9 @@ def register(subparsers) -> None:
     t.add_argument("--json", action="store_true", help="print one JSON object")
     t.set_defaults(func=_cmd_train)
 
-    p = subparsers.add_parser("predict", help="surrogate Vcr, DR and P(bond) with a trust flag")
+    p = subparsers.add_parser(
+        "predict", help="surrogate Vcr, P(bond), DR and splat shape, each with its trust state"
+    )
     for flag, name in PREDICT_FLAGS.items():
         kw = {"default": None} if name == "aspect_ratio" else {}  # the morphology's default
         add_argument(p, flag, FS[name], **kw)

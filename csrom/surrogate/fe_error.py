@@ -10,9 +10,10 @@ itself uncertain in two measured ways, and the interval a user sees must contain
   [0, 1): mean ``mu - w / 2``, variance ``sigma_gp^2 + w^2 / 12`` (moment-matched Gaussian);
 * **the mesh error of the production fidelity**, from the accuracy-cost study of the same
   store (``csrom accuracy-cost``: the same particle at several resolutions): the difference of
-  each quantity between the training resolution and the finest level that has it. One measured
-  difference is taken as one draw of a zero-mean error, so its magnitude is the error's std
-  (in the GP's transformed units: ``|ln(y_res / y_fine)|`` for a log-modelled output). Where
+  each quantity between the training resolution and the finest level that has it. The measured
+  difference is taken as the 95 % bound of the mesh error, std ``|difference| / 1.96`` (in the
+  GP's transformed units: ``|ln(y_res / y_fine)| / 1.96`` for a log-modelled output), so the
+  interval contains the measured error and adds it to the GP's in quadrature. Where
   the study has no finer value (no Vcr at the finer level, or no study at all) the mesh error
   is *not measured*, and the note says so: the interval then holds the GP and the bracket only.
 """
@@ -24,6 +25,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from csrom.surrogate.gp import Z95
 from csrom.surrogate.outputs import OutputSpec
 
 
@@ -38,7 +40,8 @@ class FEResolution:
     mesh_error : float or None
         Measured difference from the finest level (output units) at the accuracy-cost point.
     mesh_sd : float
-        Std of the mesh error in the GP's transformed units (0 when not measured).
+        Std of the mesh error in the GP's transformed units (0 when not measured): the
+        measured difference over 1.96.
     note : str
         How it was measured, or why not.
     """
@@ -107,9 +110,9 @@ def mesh_error(spec: OutputSpec, study: dict | None, resolution: int | None):
     yf = float(fine[spec.mesh_key])
     err = y - yf
     if spec.transform == "log" and y > 0 and yf > 0:
-        sd = abs(math.log(y / yf))
+        sd = abs(math.log(y / yf)) / Z95
     else:
-        sd = abs(err)
+        sd = abs(err) / Z95
     note = (
         f"mesh error R/{resolution} - R/{fine['resolution']} = {err:+.3g}"
         f"{' ' + spec.unit if spec.unit else ''} at {where} (accuracy-cost study)"

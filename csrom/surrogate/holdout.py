@@ -4,10 +4,17 @@
 a user would ask and scores the answer against the FE:
 
 * **Vcr-only queries** (one per held-out critical-velocity search): bad when the surrogate Vcr
-  misses the FE Vcr by more than the tolerance (``OutputSpec.tolerance``);
+  misses the FE Vcr by more than the tolerance (``OutputSpec.tolerance``). A search that found
+  no bond up to its highest velocity ``V`` (a failed run of the store) is scored too: its FE
+  Vcr is above ``V``, so a surrogate Vcr more than the tolerance below ``V`` is bad;
 * **velocity queries** (one per velocity a held-out search ran, with the FE's bonded / rebound
   outcome at it): bad when the surrogate's decision (P(bond) >= 0.5) is not the FE outcome; the
-  state judged is that of the bond decision (``trust_vcr``);
+  state judged is that of the bond decision (``trust_vcr``). A bisection runs most of its
+  velocities next to Vcr, the hardest queries there are; ``bond_decision_grid`` therefore also
+  scores the queries of a user sweeping 300-1000 m/s in 25 m/s steps, with the FE outcome read
+  from the search bracket (bonds at and above the FE Vcr, rebounds at and below the grid
+  velocity under it; the one-transition assumption of ``csrom.impact.vcr``; velocities inside
+  the bracket are skipped);
 * **deformation quantities** (one per held-out deformation run and output): bad when the value
   misses the FE by more than the tolerance.
 
@@ -19,6 +26,8 @@ on good answers), the RMSE and the coverage of the honest interval (and of the G
 from __future__ import annotations
 
 import json
+import re
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -63,6 +72,60 @@ def _rows(results: pd.DataFrame, sset: SurrogateSet, out: str) -> pd.DataFrame:
     return rows.reset_index(drop=True)
 
 
+def load_holdout(root: str | Path) -> pd.DataFrame:
+    """A held-out store's runs, failed ones included, with each done run's ``detail_json``
+    (the velocities a Vcr search ran and their outcomes)."""
+    from csrom.campaign.results import load_results, read_result, result_path
+
+    df = load_results(root=root, include_failed=True)
+    details = []
+    for out, key, status in zip(df["output"], df["key"], df["status"], strict=True):
+        path = result_path(root, out, key)
+        ok = status == "done" and path.is_file()
+        details.append(read_result(path).get("detail_json") if ok else None)
+    return df.assign(detail_json=details)
+
+
+_NO_BOND = re.compile(r"no bonding up to ([0-9.]+) m/s")
+
+
+def _no_bond_searches(sset, results: pd.DataFrame, tol, points: list) -> dict | None:
+    """Held-out searches that found no bond up to ``V``: the surrogate's Vcr against ``V``."""
+    if "status" not in results or "error" not in results:
+        return None
+    failed = results[(results["output"] == "vcr") & (results["status"] == "failed")]
+    recs, bounds = [], []
+    for _, r in failed.iterrows():
+        m = _NO_BOND.search(str(r["error"] or ""))
+        if m:
+            recs.append({f: r[f] for f in FIELDS})
+            bounds.append(float(m.group(1)))
+    if not recs:
+        return None
+    q = pd.DataFrame(recs).assign(velocity_m_s=np.nan)
+    res = evaluate(sset, _from_frame(q[list(FIELDS)]), tol)
+    pred, bound = res["vcr_m_s"], np.asarray(bounds)
+    ok = np.isfinite(pred)
+    bad = pred < bound - tol.limit("vcr")
+    flagged = res["trust_vcr"] == "fe_advised"
+    for i in np.flatnonzero(ok):
+        points.append(
+            {
+                "kind": "vcr_no_bond",
+                "diameter_um": float(q["diameter_um"].iloc[i]),
+                "particle_temperature_K": float(q["particle_temperature_K"].iloc[i]),
+                "velocity_m_s": None,
+                "fe": f"no bond up to {bound[i]:g} m/s",
+                "surrogate": float(pred[i]),
+                "lo": float(res["vcr_lo_m_s"][i]),
+                "hi": float(res["vcr_hi_m_s"][i]),
+                "state": str(res["trust_vcr"][i]),
+                "bad": bool(bad[i]),
+            }
+        )
+    return {"bad": bad[ok], "flagged": flagged[ok]}
+
+
 def holdout_report(sset: SurrogateSet, results: pd.DataFrame, tol: TrustTolerance | None = None):
     """Score the trust rule on held-out FE ``results`` (``load_results`` frame).
 
@@ -70,7 +133,8 @@ def holdout_report(sset: SurrogateSet, results: pd.DataFrame, tol: TrustToleranc
     -------
     dict
         ``{"vcr_value": score, "bond_decision": score, "outputs": {name: score + rmse and
-        coverages}, "points": [...], "tolerances": {...}, "p_doubt": [...], "n_runs": {...}}``.
+        coverages}, "points": [...], "tolerances": {...}, "p_doubt": [...], "n_runs": {...},
+        "vcr_no_bond": n}``. ``vcr_value`` also counts the searches without a bond.
     """
     tol = tol if tol is not None else TrustTolerance()
     report: dict = {
@@ -80,10 +144,14 @@ def holdout_report(sset: SurrogateSet, results: pd.DataFrame, tol: TrustToleranc
         "points": [],
         "n_runs": {},
     }
+    if "status" in results:
+        done = results[results["status"] == "done"]
+    else:
+        done = results
     for out, spec in OUTPUTS.items():
         if out not in sset.models_ or spec.column not in results.columns:
             continue
-        rows = _rows(results, sset, out)
+        rows = _rows(done, sset, out)
         report["n_runs"][out] = len(rows)
         if rows.empty:
             continue
@@ -128,8 +196,15 @@ def holdout_report(sset: SurrogateSet, results: pd.DataFrame, tol: TrustToleranc
                 }
             )
         if out == "vcr":
-            report["vcr_value"] = report["outputs"]["vcr"]
+            extra = _no_bond_searches(sset, results, tol, report["points"])
+            report["vcr_no_bond"] = 0 if extra is None else int(extra["bad"].size)
+            if extra is not None:  # the value score over every search, bonded or not
+                score.update(
+                    _score(np.r_[bad[ok], extra["bad"]], np.r_[flagged[ok], extra["flagged"]])
+                )
+            report["vcr_value"] = score
             report["bond_decision"] = _bond_decisions(sset, rows, tol, report["points"])
+            report["bond_decision_grid"] = _grid_decisions(sset, rows, results, tol)
     return report
 
 
@@ -168,6 +243,36 @@ def _bond_decisions(sset, rows: pd.DataFrame, tol, points: list) -> dict:
     return _score(bad[ok], flagged[ok])
 
 
+GRID = np.arange(300.0, 1000.0 + 1e-9, 25.0)
+
+
+def _grid_decisions(sset, rows: pd.DataFrame, results: pd.DataFrame, tol) -> dict:
+    """Velocity queries on ``GRID`` with the outcome read from each held-out search bracket
+    (and rebound up to ``V`` for a search without a bond up to ``V``)."""
+    recs, truth = [], []
+    for _, r in rows.iterrows():
+        vcr, w = float(r["vcr_m_s"]), float(r.get("vcr_resolution_m_s") or 0.0)
+        for v in GRID:
+            if v >= vcr or v <= vcr - w:
+                recs.append({**{f: r[f] for f in FIELDS}, "velocity_m_s": float(v)})
+                truth.append(bool(v >= vcr))
+    if "status" in results and "error" in results:
+        failed = results[(results["output"] == "vcr") & (results["status"] == "failed")]
+        for _, r in failed.iterrows():
+            m = _NO_BOND.search(str(r["error"] or ""))
+            for v in GRID[GRID <= float(m.group(1))] if m else ():
+                recs.append({**{f: r[f] for f in FIELDS}, "velocity_m_s": float(v)})
+                truth.append(False)
+    if not recs:
+        return _score(np.zeros(0, dtype=bool), np.zeros(0, dtype=bool))
+    frame = pd.DataFrame(recs)
+    res = evaluate(sset, _from_frame(frame[list(FIELDS)]), tol)
+    p = res["p_bond"]
+    ok = np.isfinite(p)
+    bad = (p >= 0.5) != np.asarray(truth)
+    return _score(bad[ok], (res["trust_vcr"] == "fe_advised")[ok])
+
+
 def format_holdout(report: dict) -> str:
     """Plain-text table of a ``holdout_report`` (what ``csrom train`` prints)."""
     lines = [f"{'held out':22s} {'n':>4s} {'bad':>4s} {'flagged':>8s} {'bad flagged':>12s} "
@@ -176,7 +281,11 @@ def format_holdout(report: dict) -> str:
     def pct(x):
         return "-" if x is None else f"{x:.0%}"
 
-    kinds = [("Vcr value", report.get("vcr_value")), ("bond decision", report.get("bond_decision"))]
+    kinds = [
+        ("Vcr value", report.get("vcr_value")),
+        ("bond decision (FE runs)", report.get("bond_decision")),
+        ("bond decision (grid)", report.get("bond_decision_grid")),
+    ]
     kinds += [(OUTPUTS[o].label, s) for o, s in report["outputs"].items() if o != "vcr"]
     for name, s in kinds:
         if s is None:

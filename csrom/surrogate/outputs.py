@@ -91,7 +91,7 @@ OUTPUTS = {
               "Flattening h/D (splat height / diameter)", 0.03, 3, False,
               _cols("height_over_d")),
         _spec("splat_width_over_d", "dr", "splat_width_over_d", "log", "", "width/D",
-              "Splat width / diameter (-)", 0.05, 2, False, _cols("splat_width_over_d")),
+              "Splat width / diameter (-)", 0.1, 2, False, _cols("splat_width_over_d")),
         _spec("crater_depth_over_d", "dr", "crater_depth_over_d", "identity", "", "crater/D",
               "Crater depth / diameter (-)", 0.03, 3, False, _cols("crater_depth_over_d")),
         _spec("max_temperature_K", "dr", "max_temperature_K", "identity", "K", "peak T",

@@ -268,7 +268,9 @@ def evaluate(
             state[pv[doubt]] = _ADVISED
             pred = pred[~has_v[pred]]
         half = Z95 * res[c_std][pred]
-        wide = check_width(half, tol.limit(out), spec, sink, pred)
+        var_fe = getattr(sset, "fe_error_", {}).get(out, NONE).latent_var()
+        fe_half = Z95 * transforms.inverse_std(tname, mu_z[pred], np.sqrt(var_fe))
+        wide = check_width(half, tol.limit(out), spec, sink, pred, fe_half)
         state[pred[wide]] = _ADVISED
         state[unsupported & (has_v if spec.run == "dr" else True) & (out in asked)] = _UNSUPPORTED
         states[out] = state

@@ -1,16 +1,81 @@
-"""Training: results store -> fitted SurrogateSet + validation report + model cards on disk."""
+"""Training: results store -> fitted SurrogateSet + validation report + model cards on disk.
+
+Two files of a store feed the fit besides its results (looked up in the given store roots, the
+first that has them):
+
+* ``accuracy_cost.json`` (``csrom accuracy-cost --json``): the mesh error of the training
+  fidelity, added to every interval (``csrom.surrogate.fe_error``); used only when its
+  ``code_version`` is the results' physics version;
+* ``holdout/`` (a store of FE runs never trained on): the trust rule and the intervals scored
+  on it (``csrom.surrogate.holdout``), written as ``holdout.json`` beside the models.
+"""
 
 from __future__ import annotations
 
+import json
+from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
 
-from csrom.surrogate.model_set import SurrogateSet
+from csrom.surrogate.model_set import SurrogateSet, write_json
 from csrom.surrogate.validation import cross_validate, summary, write_report
 from fe_core.errors import InputError
 
 DEFAULT_DATA = "training_data"
+ACCURACY_FILE = "accuracy_cost.json"
+HOLDOUT_DIR = "holdout"
+
+
+def _roots(data_root) -> list[Path]:
+    if data_root is None:
+        return []
+    if isinstance(data_root, (str, Path)):
+        return [Path(data_root)]
+    return [Path(r) for r in data_root]
+
+
+def find_accuracy_study(data_root) -> tuple[dict | None, str]:
+    """The accuracy-cost study of the current physics in the first root that has one.
+
+    Returns
+    -------
+    study : dict or None
+    note : str
+        Where it came from, or why none is used.
+    """
+    from csrom.version import code_version
+
+    for root in _roots(data_root):
+        path = root / ACCURACY_FILE
+        if not path.is_file():
+            continue
+        try:
+            study = json.loads(path.read_text())
+        except ValueError:
+            return None, f"{ACCURACY_FILE} of {root.name} is not valid JSON: no mesh-error term"
+        made = study.get("code_version")
+        if made != code_version():
+            return None, (
+                f"{ACCURACY_FILE} of {root.name} was made by {made or 'an unrecorded version'}, "
+                f"not {code_version()}: no mesh-error term (rerun csrom accuracy-cost)"
+            )
+        return study, f"mesh errors from {root.name}/{ACCURACY_FILE}"
+    return None, f"no {ACCURACY_FILE} in the store: no mesh-error term"
+
+
+def find_holdout(data_root) -> tuple[pd.DataFrame | None, str | None]:
+    """Runs of the first ``<root>/holdout`` store that has any, failed ones and search details
+    included (``csrom.surrogate.holdout.load_holdout``); None when there is none."""
+    from csrom.surrogate.holdout import load_holdout
+
+    for root in _roots(data_root):
+        folder = root / HOLDOUT_DIR
+        if (folder / "manifest.sqlite").is_file():
+            df = load_holdout(folder)
+            if len(df):
+                return df, f"{root.name}/{HOLDOUT_DIR}"
+    return None, None
 
 
 def load_training_data(root=None, output: str | None = None) -> pd.DataFrame:
@@ -45,11 +110,19 @@ def train(
     seed: int = 0,
     n_restarts_optimizer: int = 3,
     k: int = 5,
+    data_root: str | Path | Sequence[str | Path] | None = None,
 ) -> tuple[SurrogateSet, dict]:
     """Fit, cross-validate and save the surrogates of ``results``.
 
     Writes ``surrogates.joblib``, ``card_<output>.json``, ``report.json`` and
-    ``parity_<output>.png`` into ``models_dir``.
+    ``parity_<output>.png`` into ``models_dir``, and ``holdout.json`` when a held-out store is
+    found.
+
+    Parameters
+    ----------
+    data_root : path or sequence of paths, optional
+        Store roots searched, in order, for ``accuracy_cost.json`` and ``holdout/`` (module
+        docstring); None: neither (no mesh-error term, no held-out report).
 
     Returns
     -------
@@ -61,8 +134,13 @@ def train(
         raise InputError(
             "csrom train", "results", "no FE results", "finished FE runs (csrom campaign run)"
         )
-    sset = SurrogateSet(random_state=seed, n_restarts_optimizer=n_restarts_optimizer)
+    study, study_note = find_accuracy_study(data_root)
+    sset = SurrogateSet(
+        random_state=seed, n_restarts_optimizer=n_restarts_optimizer, fe_accuracy=study
+    )
     sset.fit(results)
+    for notes in sset.notes_.values():
+        notes.append(study_note)
     if not any(sset.models_.values()):
         raise InputError(
             "csrom train",
@@ -73,4 +151,12 @@ def train(
     report = cross_validate(sset, k=k, seed=seed)
     sset.save(models_dir, cv=summary(report))
     write_report(report, models_dir)
+    held, where = find_holdout(data_root)
+    path = Path(models_dir) / "holdout.json"
+    if held is not None:
+        from csrom.surrogate.holdout import holdout_report
+
+        write_json(path, {"store": where, **holdout_report(sset, held)})
+    elif path.exists():
+        path.unlink()  # a report of older models must not sit beside new ones
     return sset, report

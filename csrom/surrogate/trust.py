@@ -188,9 +188,19 @@ def check_domain(
 
 
 def check_width(
-    half: np.ndarray, limit: float, spec: OutputSpec, reasons: list[list[str]], idx: np.ndarray
+    half: np.ndarray,
+    limit: float,
+    spec: OutputSpec,
+    reasons: list[list[str]],
+    idx: np.ndarray,
+    fe_half: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Rows whose 95 % half-width (output units, shape (k,)) exceeds ``limit``; adds reasons."""
+    """Rows whose 95 % half-width (output units, shape (k,)) exceeds ``limit``; adds reasons.
+
+    ``fe_half`` (k,): the part of the half-width the FE's own resolution makes (bracket, mesh
+    error); where it alone exceeds ``limit`` the reason says that an FE run at the training
+    fidelity cannot settle the answer, a finer one can.
+    """
     high = half > limit
     rows = np.flatnonzero(high)
     if rows.size:
@@ -198,8 +208,15 @@ def check_width(
         head = f"{spec.label}: the 95 % interval +/- "
         unit = f" {spec.unit}" if spec.unit else ""
         tail = f"{unit} is wider than the tolerance +/- {_fmt(limit, spec.unit)}"
-        for i, x in zip(idx[rows].tolist(), half[rows].tolist(), strict=True):
-            reasons[i].append(f"{head}{x:.3g}{tail}")
+        fe = fe_half[rows].tolist() if fe_half is not None else [0.0] * rows.size
+        for i, x, f in zip(idx[rows].tolist(), half[rows].tolist(), fe, strict=True):
+            more = (
+                f" (the training fidelity's own resolution alone is +/- {f:.3g}{unit}: an FE "
+                "run on a finer mesh would settle it)"
+                if f > limit
+                else ""
+            )
+            reasons[i].append(f"{head}{x:.3g}{tail}{more}")
     return high
 
 

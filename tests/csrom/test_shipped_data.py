@@ -46,7 +46,7 @@ def test_store_holds_real_fe_runs_of_the_shipped_campaign(store):
 
 def test_models_were_trained_on_exactly_the_shipped_rows(store):
     done = store[store["status"] == "done"]
-    for out in ("vcr", "dr"):
+    for out in OUTPUTS:
         card_file = MODELS / f"card_{out}.json"
         card = json.loads(card_file.read_text())
         rows, _, _ = training_rows(done, out, card["resolution"])
@@ -68,6 +68,52 @@ def test_in_domain_dr_is_confident_and_out_of_domain_needs_fe():
         {"diameter_um": 40.0, "velocity_m_s": 1500.0, "particle_temperature_K": 473.0}, models
     )
     assert outside["needs_fe"] and outside["reasons"]
+
+
+def test_a_clear_bond_decision_is_an_answer():
+    """45 um at 600 m/s, 473 K: P(bond) = 1 with the whole Vcr interval below 600 m/s; the
+    trust state agrees with the answer (it once asked for FE on the Vcr std alone)."""
+    ans = predict_one(
+        {"diameter_um": 45.0, "velocity_m_s": 600.0, "particle_temperature_K": 473.0},
+        load_models(MODELS),
+    )
+    assert ans["vcr_hi_m_s"] < 600.0 and ans["p_bond"] > 0.95
+    assert ans["trust"] == "answer" and not ans["needs_fe"], ans["reasons"]
+
+
+def test_the_intervals_contain_the_fe_resolution():
+    """The shipped intervals hold the Vcr search bracket and the measured R/8 mesh error."""
+    from csrom.version import code_version
+
+    study = json.loads((ROOT / "accuracy_cost.json").read_text())
+    assert study["code_version"] == code_version()  # so the models used its mesh errors
+    models = load_models(MODELS)
+    assert models.fe_error_["vcr"].bracket == 25.0
+    ans = predict_one(
+        {"diameter_um": 40.0, "velocity_m_s": 650.0, "particle_temperature_K": 473.0}, models
+    )
+    for out in ("dr", "height_over_d", "splat_width_over_d"):
+        fr = models.fe_error_[out]
+        assert fr.mesh_error is not None, fr.note
+        mean, _, lo, hi = (ans[c] for c in OUTPUTS[out].columns)
+        assert hi - mean >= abs(fr.mesh_error) and mean - lo >= 0.9 * abs(fr.mesh_error)
+    assert ans["vcr_hi_m_s"] - ans["vcr_lo_m_s"] > 2 * 25.0 * 0.5
+
+
+def test_the_holdout_store_is_fresh_fe_and_its_report_is_reproduced(store):
+    """The held-out FE runs share no key with the training store, and the shipped
+    holdout.json (the trust-rule figures of docs/surrogates.md) is what the code computes."""
+    from csrom.surrogate.holdout import holdout_report, load_holdout
+
+    held = load_holdout(ROOT / "holdout")
+    assert set(held["campaign"]) == {"holdout"} and len(held) >= 30
+    assert not set(held["key"]) & set(store["key"])
+    shipped = json.loads((MODELS / "holdout.json").read_text())
+    again = holdout_report(load_models(MODELS), held)
+    for kind in ("vcr_value", "bond_decision", "bond_decision_grid"):
+        assert again[kind] == shipped[kind], kind
+    for out in OUTPUTS:
+        assert again["outputs"][out] == pytest.approx(shipped["outputs"][out]), out
 
 
 def _shipped_tasks(store, output: str):

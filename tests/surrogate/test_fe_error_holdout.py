@@ -29,10 +29,10 @@ STUDY = {
 
 def test_mesh_error_log_and_identity_outputs():
     err, sd, note = mesh_error(OUTPUTS["dr"], STUDY, 8)
-    assert err == pytest.approx(0.04) and sd == pytest.approx(math.log(1.90 / 1.86))
+    assert err == pytest.approx(0.04) and sd == pytest.approx(math.log(1.90 / 1.86) / 1.959963984540054)
     assert "R/8 - R/16 = +0.04" in note and "650 m/s" in note
     err, sd, _ = mesh_error(OUTPUTS["max_temperature_K"], STUDY, 8)
-    assert err == pytest.approx(-50.0) and sd == pytest.approx(50.0)
+    assert err == pytest.approx(-50.0) and sd == pytest.approx(50.0 / 1.959963984540054)
 
 
 def test_mesh_error_not_measured_says_why():
@@ -63,8 +63,10 @@ def test_the_mesh_error_widens_the_interval_to_contain_it(results, inside):
     plain, meshed = _fit(results), _fit(results, study)  # training resolution 12 = study's R/8
     a, b = predict_one(inside, plain), predict_one(inside, meshed)
     assert a["dr"] == b["dr"]
-    half = 0.5 * (b["dr_hi"] - b["dr_lo"])
-    assert half > 0.04 > 0.5 * (a["dr_hi"] - a["dr_lo"])  # contains the measured mesh error
+    # contains the measured (relative, DR is log-modelled) mesh error on both sides
+    ratio = 1.90 / 1.86
+    assert b["dr_hi"] / b["dr"] >= ratio and b["dr"] / b["dr_lo"] >= ratio
+    assert a["dr_hi"] / a["dr"] < ratio
     assert meshed.fe_error_["dr"].mesh_error == pytest.approx(0.04)
 
 
@@ -110,6 +112,21 @@ def test_holdout_bond_decisions_from_the_search_velocities(sset):
     assert dec["n"] == 8 and dec["bad"] == 0  # 100 m/s from the threshold: decided right
     pts = [p for p in rep["points"] if p["kind"] == "bond_decision"]
     assert {p["fe"] for p in pts} == {True, False}
+    grid = rep["bond_decision_grid"]  # 300-1000 m/s, outcome from the bracket
+    assert 4 * 28 <= grid["n"] <= 4 * 29 and grid["bad"] == 0
+
+
+def test_a_search_without_a_bond_scores_the_surrogate_vcr_against_its_bound(sset):
+    held = analytic_results(n_vcr=3, n_dr=0, seed=5).assign(status="done", error=None)
+    nobond = held.iloc[[0]].assign(
+        status="failed", vcr_m_s=np.nan, error="vcr search: no bonding up to 1000 m/s; ..."
+    )
+    rep = holdout_report(sset, __import__("pandas").concat([held, nobond], ignore_index=True))
+    assert rep["vcr_no_bond"] == 1 and rep["vcr_value"]["n"] == 4
+    assert rep["vcr_value"]["bad"] >= 1  # the surrogate's Vcr is far below 1000 m/s
+    (pt,) = [p for p in rep["points"] if p["kind"] == "vcr_no_bond"]
+    assert pt["bad"] and pt["fe"] == "no bond up to 1000 m/s"
+    assert rep["bond_decision_grid"]["bad"] >= 1  # it "bonds" where the FE rebounded
 
 
 def test_train_writes_the_holdout_report_and_removes_a_stale_one(tmp_path, results, monkeypatch):
