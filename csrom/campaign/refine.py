@@ -94,7 +94,9 @@ def refine_campaign(
             "failed": run["failed"],
             "wall_s": run["wall_s"],
         }
-    _, report = train(load_results(layers), models_dir, seed=seed)
+    # the stores, written one first, also give the accuracy-cost study and the held-out runs
+    stores = [str(p) for p in reversed(layers.stores)]
+    _, report = train(load_results(layers), models_dir, seed=seed, data_root=stores)
     result["retrained"] = summary(report)
     result["models"] = str(models_dir)
     return result

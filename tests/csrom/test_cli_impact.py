@@ -151,8 +151,8 @@ def test_accuracy_cost_vcr_only_at_requested_levels(monkeypatch):
                 }
             ],
             "model": {"particle_elements": r, "element_size": 1e-6 / r},
+            **{q: 0.5 for q in ac.DR_QUANTITIES},
             "dr": 2.0 - 1.0 / r,
-            "flattening": 0.5,
         }
 
     hints = []

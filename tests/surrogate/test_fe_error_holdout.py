@@ -29,7 +29,9 @@ STUDY = {
 
 def test_mesh_error_log_and_identity_outputs():
     err, sd, note = mesh_error(OUTPUTS["dr"], STUDY, 8)
-    assert err == pytest.approx(0.04) and sd == pytest.approx(math.log(1.90 / 1.86) / 1.959963984540054)
+    assert err == pytest.approx(0.04) and sd == pytest.approx(
+        math.log(1.90 / 1.86) / 1.959963984540054
+    )
     assert "R/8 - R/16 = +0.04" in note and "650 m/s" in note
     err, sd, _ = mesh_error(OUTPUTS["max_temperature_K"], STUDY, 8)
     assert err == pytest.approx(-50.0) and sd == pytest.approx(50.0 / 1.959963984540054)
