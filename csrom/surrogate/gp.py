@@ -150,14 +150,20 @@ class GPRegressor(RegressorMixin, BaseEstimator):
         a = self.active_
         return (X[:, a] - self.lo_[a]) / (self.hi_[a] - self.lo_[a])
 
+    def _fitted(self) -> None:
+        # scikit-learn's check_is_fitted reads the estimator tags on every call (~10 us), a
+        # tenth of a single query's time over seven outputs; the attribute test is the same
+        if not hasattr(self, "alpha_"):
+            check_is_fitted(self, "alpha_")
+
     def unit(self, X) -> np.ndarray:
         """Active inputs of ``X`` (m, d) scaled to the training unit box, shape (m, d_active)."""
-        check_is_fitted(self, "alpha_")
+        self._fitted()
         return self._unit(self._check_X(X))
 
     def predict_latent(self, X) -> tuple[np.ndarray, np.ndarray]:
         """Mean and std of the transformed target ``z`` at ``X`` (m, d), each shape (m,)."""
-        check_is_fitted(self, "alpha_")
+        self._fitted()
         u = self._unit(self._check_X(X)) / self.length_scale_
         mu, sd = kernel.predictive(
             u, self.u_train_, self.alpha_, self.L_inv_, self.constant_, self.noise_level_, self.nu

@@ -10,11 +10,28 @@ is evaluated here. ``tests/surrogate/test_gp.py`` checks it against scikit-learn
 from __future__ import annotations
 
 import contextlib
+import math
 
 import numpy as np
+from numba import njit, prange
 
 from fe_core.errors import InputError
-from fe_core.solver.threads import one_blas_thread
+
+_CONTROLLER = None
+
+
+def one_blas_thread() -> contextlib.AbstractContextManager:
+    """One BLAS thread inside the context (``fe_core.solver.threads.one_blas_thread``), through
+    one ``ThreadpoolController`` made at the first batch: finding the loaded libraries anew for
+    every call cost ~7 ms, as much as a 10,000-row batch. The GP code has imported scipy's
+    BLAS by then (scikit-learn's GP imports it)."""
+    global _CONTROLLER
+    if _CONTROLLER is None:
+        from threadpoolctl import ThreadpoolController
+
+        _CONTROLLER = ThreadpoolController()
+    return _CONTROLLER.limit(limits=1, user_api="blas")
+
 
 NUS = (0.5, 1.5, 2.5, np.inf)
 _S3 = np.sqrt(3.0)
@@ -70,6 +87,51 @@ def matern(r: np.ndarray, nu: float) -> np.ndarray:
     return np.exp(r, out=r)
 
 
+_NU_CODE = {0.5: 0, 1.5: 1, 2.5: 2, np.inf: 3}
+
+
+@njit(cache=True, parallel=True)
+def correlation_block(a, b, nu_code, out):
+    """Fused ``matern(distances(a, b), nu)`` into ``out`` (m, n), rows in parallel.
+
+    The same sums in the same order as ``distances`` (per dimension, then the square root) and
+    the closed forms of ``matern`` (Rasmussen & Williams 2006, eq. 4.17 for nu = p + 1/2):
+    nu = 0.5 ``exp(-r)``; 1.5 ``(1 + sqrt(3) r) exp(-sqrt(3) r)``; 2.5
+    ``(1 + sqrt(5) r + 5 r^2 / 3) exp(-sqrt(5) r)``; inf ``exp(-r^2 / 2)``. One pass over the
+    block instead of numpy's seven, on every core.
+
+    Parameters
+    ----------
+    a : ndarray, shape (m, d)
+    b : ndarray, shape (n, d)
+    nu_code : int
+        0, 1, 2, 3 for nu = 0.5, 1.5, 2.5, inf.
+    out : ndarray, shape (m, n)
+        Written.
+    """
+    m, d = a.shape
+    n = b.shape[0]
+    s3 = math.sqrt(3.0)
+    s5 = math.sqrt(5.0)
+    for i in prange(m):
+        for j in range(n):
+            r2 = 0.0
+            for k in range(d):
+                t = a[i, k] - b[j, k]
+                r2 += t * t
+            r = math.sqrt(r2)
+            if nu_code == 0:
+                out[i, j] = math.exp(-r)
+            elif nu_code == 1:
+                x = s3 * r
+                out[i, j] = (1.0 + x) * math.exp(-x)
+            elif nu_code == 2:
+                x = s5 * r
+                out[i, j] = (1.0 + x + x * x / 3.0) * math.exp(-x)
+            else:
+                out[i, j] = math.exp(-0.5 * r2)
+
+
 def predictive(
     u: np.ndarray,
     u_train: np.ndarray,
@@ -112,9 +174,15 @@ def predictive(
     # multi-threaded BLAS on (chunk x n) @ (n x n) products loses to one thread on a loaded
     # 2-core machine by 4-6x (docs/surrogates.md); a single query never reaches this branch
     ctx = one_blas_thread() if m > 512 else contextlib.nullcontext()
+    code = _NU_CODE[nu]
+    block = np.empty((min(chunk, m), u_train.shape[0]))
     with ctx:
         for s in range(0, m, chunk):
-            kc = matern(distances(u[s : s + chunk], u_train), nu)
+            kc = block[: min(chunk, m - s)]
+            if m > 512:
+                correlation_block(u[s : s + chunk], u_train, code, kc)
+            else:  # a few rows: numpy, no thread pool to wake
+                kc[:] = matern(distances(u[s : s + chunk], u_train), nu)
             mean[s : s + chunk] = kc @ a
             v = kc @ lt
             var[s : s + chunk] = constant + noise - np.einsum("ij,ij->i", v, v)

@@ -11,6 +11,8 @@ one GP evaluation per (output, category) group.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
 import os
 from collections.abc import Mapping
@@ -155,11 +157,13 @@ class FEScene(Mapping):
         return {**d, "feedstock": dict(d["feedstock"]), "outputs": list(d["outputs"])}
 
 
-def _output(sset, out: str, cols: dict, groups: list, wanted, tol, reasons, domain_reasons):
+def _output(sset, out: str, cols: dict, groups: list, wanted, tol, reasons, domain_reasons, caches):
     """Latent honest predictive and state codes of one output.
 
     A missing model is reported into ``reasons``; box and hull reasons into
-    ``domain_reasons`` (None: flags only).
+    ``domain_reasons`` (None: flags only). ``caches`` holds the input matrices per input set
+    and ``{(run, category): (X_fit_, flag, blind)}``: the outputs of one FE run trained on the
+    same inputs share one box and hull test.
 
     Returns
     -------
@@ -170,13 +174,16 @@ def _output(sset, out: str, cols: dict, groups: list, wanted, tol, reasons, doma
         ``_NOT_ASKED`` / ``_ANSWER`` / ``_ADVISED`` before the width and doubt tests.
     """
     spec = OUTPUTS[out]
+    matrices, domain_cache = caches
     m = wanted.shape[0]
     mu_g, sd_z = np.full(m, np.nan), np.full(m, np.nan)
     state = np.where(wanted, _ANSWER, _NOT_ASKED).astype(np.int8)
     fr = getattr(sset, "fe_error_", {}).get(out, NONE)
     tname = sset.transform_of(out)
     shift = fr.latent_shift() if tname == "identity" else 0.0
-    X_all = matrix(cols, spec.inputs)
+    X_all = matrices.get(spec.inputs)
+    if X_all is None:  # one input matrix per input set (Vcr's, the deformation outputs')
+        X_all = matrices[spec.inputs] = matrix(cols, spec.inputs)
     for cat, idx in groups:
         idx = idx[wanted[idx]]
         if idx.size == 0:
@@ -192,9 +199,19 @@ def _output(sset, out: str, cols: dict, groups: list, wanted, tol, reasons, doma
             state[idx] = _ADVISED
             continue
         X = X_all[idx]
-        fl, blind = check_domain(
-            gp, sset.hulls_[out][cat], X, spec, cat, tol.hull, domain_reasons, idx
-        )
+        key = (spec.run, cat)
+        hit = domain_cache.get(key)
+        if (
+            hit is not None
+            and hit[0].shape == gp.X_fit_.shape
+            and np.array_equal(hit[0], gp.X_fit_)
+        ):
+            fl, blind = hit[1], hit[2]  # same training inputs as the run's first output
+        else:
+            fl, blind = check_domain(
+                gp, sset.hulls_[out][cat], X, spec, cat, tol.hull, domain_reasons, idx
+            )
+            domain_cache[key] = (gp.X_fit_, fl, blind)
         state[idx[fl]] = _ADVISED
         ok = idx[~blind]
         if ok.size:
@@ -211,7 +228,29 @@ def _check_outputs(outputs, where: str) -> tuple[str, ...]:
     return tuple(o for o in OUTPUTS if o in outputs)
 
 
+@contextlib.contextmanager
+def _gc_paused():
+    """The cyclic garbage collector paused (and restored): a batch creates two lists per row
+    (reasons, notes) and its FE scenes, none of them in a cycle, and the collector's passes
+    over a large heap made allocating them most of a 100,000-row batch's time."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def evaluate(
+    sset: SurrogateSet, cols: dict, tol: TrustTolerance, outputs: tuple[str, ...] | None = None
+) -> dict:
+    """Predictions and trust for validated query columns (``query_columns``); see ``_evaluate``."""
+    with _gc_paused():
+        return _evaluate(sset, cols, tol, outputs)
+
+
+def _evaluate(
     sset: SurrogateSet, cols: dict, tol: TrustTolerance, outputs: tuple[str, ...] | None = None
 ) -> dict:
     """Predictions and trust for validated query columns (``query_columns``).
@@ -237,6 +276,7 @@ def evaluate(
     res: dict = {}
     states: dict = {}
     runs_seen: set = set()
+    caches: tuple = ({}, {})
     asked = tuple(OUTPUTS) if outputs is None else outputs
     res["p_bond"] = np.full(m, np.nan)
     res["v_over_vcr"] = np.full(m, np.nan)
@@ -248,7 +288,7 @@ def evaluate(
         dom = sink if spec.run not in runs_seen else None
         if out in asked:
             runs_seen.add(spec.run)
-        mu_g, mu_z, sd_z, state = _output(sset, out, cols, groups, wanted, tol, sink, dom)
+        mu_g, mu_z, sd_z, state = _output(sset, out, cols, groups, wanted, tol, sink, dom, caches)
         tname = sset.transform_of(out)
         c_mean, c_std, c_lo, c_hi = spec.columns
         res[c_mean] = transforms.inverse(tname, mu_g)

@@ -105,3 +105,26 @@ def test_predict_wrong_width():
     gp = fit(X, y, n_restarts_optimizer=0)
     with pytest.raises(InputError):
         gp.predict(X[:, :2])
+
+
+@pytest.mark.parametrize("nu", [0.5, 1.5, 2.5, np.inf])
+def test_fused_correlation_block_equals_numpy(nu):
+    """The batch kernel (numba, rows in parallel) against distances + matern."""
+    from csrom.surrogate import kernel
+
+    rng = np.random.default_rng(1)
+    a, b = rng.random((700, 3)) * 4.0, rng.random((30, 3)) * 4.0
+    out = np.empty((700, 30))
+    kernel.correlation_block(a, b, kernel._NU_CODE[nu], out)
+    np.testing.assert_allclose(out, kernel.matern(kernel.distances(a, b), nu), rtol=1e-13, atol=0)
+
+
+def test_batch_predictive_equals_the_single_row_path():
+    """Rows above the batch threshold (numba block) give the same predictive as row by row."""
+    gp = fit(*data())
+    rng = np.random.default_rng(2)
+    X = np.column_stack([rng.uniform(lo, hi, 600) for lo, hi in zip(gp.lo_, gp.hi_, strict=True)])
+    mu, sd = gp.predict_latent(X)
+    one = np.array([gp.predict_latent(X[i : i + 1]) for i in range(0, 600, 37)])[:, :, 0]
+    np.testing.assert_allclose(mu[::37], one[:, 0], rtol=1e-10)  # BLAS block vs row sums
+    np.testing.assert_allclose(sd[::37], one[:, 1], rtol=1e-8)  # var = c - |v|^2 cancels
