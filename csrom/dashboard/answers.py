@@ -239,7 +239,11 @@ def output_rows(ans: dict, cov: dict, nearest: dict | None = None) -> list[dict]
             # the outputs of one FE run share their inputs: a domain reason is given once
             shared = [r for o, sp in OUTPUTS.items() if sp.run == spec.run and o != name
                       for r in output_reasons(ans, o)]  # fmt: skip
-            why = [r.split(": ", 1)[-1] for r in own or shared]
+            headline = {plain_reason(r) for r in ans.get("reasons") or ()}
+            if any(r in headline for r in own or shared):  # already listed under the badge
+                why = ["no prediction (the reason is listed under the trust state above)"]
+            else:
+                why = [r.split(": ", 1)[-1] for r in own or shared]
             if state == "unsupported":
                 why = ["no prediction: fe_core cannot simulate this scene"]
             row["source"] = why[0] if why else "no prediction for this query"

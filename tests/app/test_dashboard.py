@@ -146,6 +146,11 @@ def test_output_rows_name_every_output_and_stand_in_runs():
     assert t["value"] == "no prediction"
     off = answers.output_rows(dict(ans, trust_height_over_d="unsupported"), {}, near)[2]
     assert off["source"].startswith("no prediction: fe_core cannot simulate this scene; value")
+    reason = "DR: impact_angle_deg = 60 deg differs from the only trained value 90 deg"
+    blind = dict(ans, dr=None, trust_dr="fe_advised", reasons=[reason])
+    assert answers.output_rows(blind, {})[1]["source"] == (
+        "no prediction (the reason is listed under the trust state above)"
+    )  # a headline reason is not repeated in every row
     no_v = answers.output_rows(dict(ans, query={"velocity_m_s": None}), {})
     assert no_v[1]["value"] == "needs an impact velocity" and no_v[1]["trust"] is None
 

@@ -153,7 +153,10 @@ def test_query_page_off_a_constant_input_says_why_no_curve(shared_store):
     table = at.table[0].value
     h = table[table["Quantity"] == OUTPUTS["height_over_d"].title].iloc[0]
     assert h["Value"].endswith(" (nearest FE run)")
-    assert h["Source"].startswith("impact angle 60 deg differs from the only trained value 90 deg")
+    # the reason is under the badge; the row points there instead of repeating it
+    assert h["Source"].startswith("no prediction (the reason is listed under the trust state")
+    assert any("impact angle 60 deg differs from the only trained value 90" in r
+               for r in at.warning[0].value.splitlines())  # fmt: skip
     near = next(c.value for c in at.caption if c.value.startswith("Values marked (nearest FE run)"))
     assert "impact angle 90 deg (query 60 deg)" in near
 
