@@ -68,9 +68,9 @@ def estimates(costs: list[dict], refit_s: float | None) -> None:
         st.caption(runs.cost_text(cost))
     if costs:
         st.caption(
-            "Then the refit: about "
-            + (runs.duration_text(refit_s) if refit_s is not None else "unknown (no app job yet)")
-            + " (median of earlier app jobs)."
+            f"Then the refit: about {runs.duration_text(refit_s)} (median of earlier app jobs)."
+            if refit_s is not None
+            else "Then the refit of the surrogates: not measured yet (no earlier app job)."
         )
 
 

@@ -92,7 +92,7 @@ def test_page_shows_the_estimate_of_each_chosen_output(shared_store):
     dr = next(c for c in caps if c.startswith("Deformation run at R/8: about "))
     assert "over 16 finished runs" in dr
     assert not any(c.startswith("Critical-velocity search") for c in caps)
-    assert any(c.startswith("Then the refit: about unknown") for c in caps)
+    assert any(c.startswith("Then the refit of the surrogates: not measured yet") for c in caps)
     at.checkbox[0].check().run()
     caps = [c.value for c in at.caption]
     vcr = next(c for c in caps if c.startswith("Critical-velocity search at R/8: about "))
