@@ -47,8 +47,9 @@ ARGS = [
 REPO = Path(__file__).resolve().parents[2]
 GOAL_MS = 200.0
 
-#: metric values by label (the page's metrics need not arrive in screen order)
-METRICS_JS = """() => {
+#: body of a function returning the metric values by label (the page's metrics need not arrive
+#: in screen order)
+_READ = """
   const out = {};
   for (const m of document.querySelectorAll('[data-testid="stMetric"]')) {
     const v = m.querySelector('[data-testid="stMetricValue"]');
@@ -56,19 +57,15 @@ METRICS_JS = """() => {
     if (v && l) out[l.innerText.trim()] = v.innerText.trim();
   }
   return out;
-}"""
+"""
+METRICS_JS = "() => {" + _READ + "}"
 #: arm the clock: t0 at the Enter key, t1 when every watched metric differs from ``before``
-ARM_JS = """([before, labels]) => {
+ARM_JS = (
+    """([before, labels]) => {
   window.__csrom_t0 = null; window.__csrom_t1 = null;
-  const read = () => {
-    const out = {};
-    for (const m of document.querySelectorAll('[data-testid="stMetric"]')) {
-      const v = m.querySelector('[data-testid="stMetricValue"]');
-      const l = m.querySelector('[data-testid="stMetricLabel"]');
-      if (v && l) out[l.innerText.trim()] = v.innerText.trim();
-    }
-    return out;
-  };
+  const read = () => {"""
+    + _READ
+    + """};
   const onKey = e => { if (e.key === 'Enter' && window.__csrom_t0 === null)
     window.__csrom_t0 = performance.now(); };
   document.addEventListener('keydown', onKey, true);
@@ -83,6 +80,7 @@ ARM_JS = """([before, labels]) => {
   });
   obs.observe(document.body, {subtree: true, childList: true, characterData: true});
 }"""
+)
 WATCHED = ("Critical velocity Vcr", "v / Vcr")
 
 

@@ -9,21 +9,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from csrom.campaign.keys import run_key
+from csrom.impact.quantities import DEFORMATION_QUANTITIES
 from csrom.version import code_version
 
 #: result columns of each output, as ``load_results`` returns them
 OUTPUT_COLUMNS = {
     "vcr": ("vcr_m_s", "vcr_resolution_m_s", "vcr_runs"),
-    "dr": (
-        "dr",
-        "flattening",
-        "height_over_d",
-        "splat_width_over_d",
-        "crater_depth_over_d",
-        "max_peeq",
-        "max_temperature_K",
-        "rebound_velocity_m_s",
-    ),
+    "dr": DEFORMATION_QUANTITIES,
 }
 
 

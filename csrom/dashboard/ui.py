@@ -206,22 +206,17 @@ def png_button(draw, file_name: str, key: str, label: str = PNG_LABEL) -> None:
 def answer_downloads(items: list[tuple[str, dict, dict]], stem: str, key: str) -> None:
     """CSV and JSON downloads of ``(pin, query, answer)`` items with their provenance."""
     prov = export.provenance(config.models_dir(), model_hash())
-    c1, c2 = st.columns(2)
-    c1.download_button(
-        "Download CSV",
-        data=export.to_csv(items, prov),
-        file_name=f"{stem}.csv",
-        mime="text/csv",
-        key=f"{key}_csv",
-        on_click="ignore",
-        icon=":material/download:",
+    files = (
+        ("CSV", export.to_csv(items, prov), "csv", "text/csv"),
+        ("JSON", export.to_json(items, prov), "json", "application/json"),
     )
-    c2.download_button(
-        "Download JSON",
-        data=export.to_json(items, prov),
-        file_name=f"{stem}.json",
-        mime="application/json",
-        key=f"{key}_json",
-        on_click="ignore",
-        icon=":material/download:",
-    )
+    for col, (name, data, ext, mime) in zip(st.columns(2), files, strict=True):
+        col.download_button(
+            f"Download {name}",
+            data=data,
+            file_name=f"{stem}.{ext}",
+            mime=mime,
+            key=f"{key}_{ext}",
+            on_click="ignore",
+            icon=":material/download:",
+        )

@@ -11,20 +11,12 @@ import time
 
 from csrom.impact.bonding import simulate
 from csrom.impact.model_setup import DEFAULT_SUBCYCLE_LEVELS
+from csrom.impact.quantities import DEFORMATION_QUANTITIES
 from csrom.impact.scene import Scene
 from fe_core.errors import InputError
 
 #: quantities of the deformation run recorded per level (the surrogates' mesh errors)
-DR_QUANTITIES = (
-    "dr",
-    "flattening",
-    "height_over_d",
-    "splat_width_over_d",
-    "crater_depth_over_d",
-    "max_peeq",
-    "max_temperature_K",
-    "rebound_velocity_m_s",
-)
+DR_QUANTITIES = DEFORMATION_QUANTITIES
 
 
 def accuracy_cost(

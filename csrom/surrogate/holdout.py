@@ -39,6 +39,23 @@ from csrom.surrogate.queries import FIELDS, _from_frame, category_groups, matrix
 from csrom.surrogate.trust import TrustTolerance
 
 
+def _point(kind: str, frame: pd.DataFrame, i: int, velocity, fe, surrogate, state, bad, res=None,
+           lo_hi=None) -> dict:  # fmt: skip
+    """One scored held-out query for the report's ``points``."""
+    pt = {
+        "kind": kind,
+        "diameter_um": float(frame["diameter_um"].iloc[i]),
+        "particle_temperature_K": float(frame["particle_temperature_K"].iloc[i]),
+        "velocity_m_s": velocity,
+        "fe": fe,
+        "surrogate": float(surrogate),
+    }
+    if lo_hi is not None:
+        pt.update(lo=float(res[lo_hi[0]][i]), hi=float(res[lo_hi[1]][i]))
+    pt.update(state=str(state), bad=bool(bad))
+    return pt
+
+
 def _score(bad: np.ndarray, flagged: np.ndarray) -> dict:
     n_bad, n_flag = int(bad.sum()), int(flagged.sum())
     return {
@@ -109,19 +126,20 @@ def _no_bond_searches(sset, results: pd.DataFrame, tol, points: list) -> dict | 
     bad = pred < bound - tol.limit("vcr")
     flagged = res["trust_vcr"] == "fe_advised"
     for i in np.flatnonzero(ok):
+        fe = f"no bond up to {bound[i]:g} m/s"
         points.append(
-            {
-                "kind": "vcr_no_bond",
-                "diameter_um": float(q["diameter_um"].iloc[i]),
-                "particle_temperature_K": float(q["particle_temperature_K"].iloc[i]),
-                "velocity_m_s": None,
-                "fe": f"no bond up to {bound[i]:g} m/s",
-                "surrogate": float(pred[i]),
-                "lo": float(res["vcr_lo_m_s"][i]),
-                "hi": float(res["vcr_hi_m_s"][i]),
-                "state": str(res["trust_vcr"][i]),
-                "bad": bool(bad[i]),
-            }
+            _point(
+                "vcr_no_bond",
+                q,
+                i,
+                None,
+                fe,
+                pred[i],
+                res["trust_vcr"][i],
+                bad[i],
+                res,
+                ("vcr_lo_m_s", "vcr_hi_m_s"),
+            )  # fmt: skip
         )
     return {"bad": bad[ok], "flagged": flagged[ok]}
 
@@ -180,20 +198,12 @@ def holdout_report(sset: SurrogateSet, results: pd.DataFrame, tol: TrustToleranc
             coverage_95=_gp_coverage(sset, out, cols, y),
         )
         report["outputs"][out] = score
+        kind = "vcr_value" if out == "vcr" else out
         for i in np.flatnonzero(ok):
+            v = None if spec.run == "vcr" else float(q["velocity_m_s"].iloc[i])
+            st = res[f"trust_{out}"][i]
             report["points"].append(
-                {
-                    "kind": "vcr_value" if out == "vcr" else out,
-                    "diameter_um": float(rows["diameter_um"].iloc[i]),
-                    "particle_temperature_K": float(rows["particle_temperature_K"].iloc[i]),
-                    "velocity_m_s": None if spec.run == "vcr" else float(q["velocity_m_s"].iloc[i]),
-                    "fe": float(y[i]),
-                    "surrogate": float(pred[i]),
-                    "lo": float(res[c_lo][i]),
-                    "hi": float(res[c_hi][i]),
-                    "state": str(res[f"trust_{out}"][i]),
-                    "bad": bool(bad[i]),
-                }
+                _point(kind, rows, i, v, float(y[i]), pred[i], st, bad[i], res, (c_lo, c_hi))
             )
         if out == "vcr":
             extra = _no_bond_searches(sset, results, tol, report["points"])
@@ -228,18 +238,9 @@ def _bond_decisions(sset, rows: pd.DataFrame, tol, points: list) -> dict:
     bad = (p >= 0.5) != truth
     flagged = res["trust_vcr"] == "fe_advised"
     for i in np.flatnonzero(ok):
-        points.append(
-            {
-                "kind": "bond_decision",
-                "diameter_um": float(frame["diameter_um"].iloc[i]),
-                "particle_temperature_K": float(frame["particle_temperature_K"].iloc[i]),
-                "velocity_m_s": float(frame["velocity_m_s"].iloc[i]),
-                "fe": bool(truth[i]),
-                "surrogate": float(p[i]),
-                "state": str(res["trust_vcr"][i]),
-                "bad": bool(bad[i]),
-            }
-        )
+        v = float(frame["velocity_m_s"].iloc[i])
+        st = res["trust_vcr"][i]
+        points.append(_point("bond_decision", frame, i, v, bool(truth[i]), p[i], st, bad[i]))
     return _score(bad[ok], flagged[ok])
 
 
