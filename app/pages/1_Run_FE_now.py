@@ -3,7 +3,7 @@
 import pandas as pd
 import streamlit as st
 
-from csrom.dashboard import config, jobs, ui, ui_fe
+from csrom.dashboard import config, jobs, labels, ui, ui_fe
 from csrom.dashboard.data import store_busy
 from csrom.dashboard.fe_job import job_resolutions
 from csrom.dashboard.models import answer
@@ -100,7 +100,7 @@ if folder:
             (st.success if "FE failed" not in text else st.error)(text)
             new = ui.models()
             after = answer(stj["job"]["query"], new) if new is not None else None
-            st.dataframe(comparison(stj, after), hide_index=True)
+            st.dataframe(labels.table(comparison(stj, after)), hide_index=True, width="stretch")
             r = stj.get("result") or {}
             if r.get("train_error"):
                 st.warning(f"Refit failed: {r['train_error']}")
@@ -112,6 +112,6 @@ if folder:
 st.subheader("FE jobs of this app")
 rows = job_rows(statuses, user)
 if rows:
-    st.dataframe(pd.DataFrame(rows), hide_index=True)
+    st.dataframe(labels.table(pd.DataFrame(rows)), hide_index=True, width="stretch")
 else:
     st.caption(f"No FE jobs yet (job folders go to {runs_dir}).")

@@ -97,6 +97,15 @@ OTHER = {
     "wall_s_total": "Wall time (s)",
     "abs_error": "|difference from the finest level|",
     "quantity": "Quantity",
+    # FE jobs of the app
+    "job": "Job",
+    "state": "State",
+    "outputs": "FE runs",
+    "query": "Query",
+    "message": "Message",
+    "by": "Submitted by",
+    "surrogate before": "Surrogate before the run",
+    "surrogate after refit": "Surrogate after the refit",
 }
 
 #: the store's ``output`` values name FE analyses, not surrogate outputs

@@ -264,9 +264,9 @@ def test_run_fe_page_runs_job_stores_and_refits(tiny_store, clean_env):
     at.run()
     assert not at.exception
     table = at.dataframe[0].value
-    row = table[table["quantity"] == "DR"].iloc[0]
-    assert row["FE"] != "failed" and row["surrogate before"] != "-"
-    assert row["resolution"] == 5
+    row = table[table["Quantity"] == "DR"].iloc[0]  # human headers
+    assert row["FE"] != "failed" and row["Surrogate before the run"] != "-"
+    assert row["Resolution (elements per particle radius)"] == 5
     # the store has the run, the Query page shows its cross-section
     from csrom.campaign.results import load_results
 
