@@ -106,17 +106,23 @@ def load_holdout(root: str | Path) -> pd.DataFrame:
 _NO_BOND = re.compile(r"no bonding up to ([0-9.]+) m/s")
 
 
-def _no_bond_searches(sset, results: pd.DataFrame, tol, points: list) -> dict | None:
-    """Held-out searches that found no bond up to ``V``: the surrogate's Vcr against ``V``."""
+def _no_bond(results: pd.DataFrame) -> list[tuple[dict, float]]:
+    """(Feedstock fields, ``V``) of every failed held-out search that found no bond up to ``V``."""
     if "status" not in results or "error" not in results:
-        return None
+        return []
     failed = results[(results["output"] == "vcr") & (results["status"] == "failed")]
-    recs, bounds = [], []
+    out = []
     for _, r in failed.iterrows():
         m = _NO_BOND.search(str(r["error"] or ""))
         if m:
-            recs.append({f: r[f] for f in FIELDS})
-            bounds.append(float(m.group(1)))
+            out.append(({f: r[f] for f in FIELDS}, float(m.group(1))))
+    return out
+
+
+def _no_bond_searches(sset, results: pd.DataFrame, tol, points: list) -> dict | None:
+    """Held-out searches that found no bond up to ``V``: the surrogate's Vcr against ``V``."""
+    found = _no_bond(results)
+    recs, bounds = [fs for fs, _ in found], [v for _, v in found]
     if not recs:
         return None
     q = pd.DataFrame(recs).assign(velocity_m_s=np.nan)
@@ -218,30 +224,38 @@ def holdout_report(sset: SurrogateSet, results: pd.DataFrame, tol: TrustToleranc
     return report
 
 
+def _decisions(sset, recs: list[dict], truth: list[bool], tol):
+    """Velocity queries ``recs`` (Feedstock fields) against the FE outcomes ``truth``.
+
+    Returns (score, frame, result, bad, ok); frame and result are None without queries.
+    """
+    if not recs:
+        empty = np.zeros(0, dtype=bool)
+        return _score(empty, empty), None, None, empty, empty
+    frame = pd.DataFrame(recs)
+    res = evaluate(sset, _from_frame(frame[list(FIELDS)]), tol)
+    ok = np.isfinite(res["p_bond"])
+    bad = (res["p_bond"] >= 0.5) != np.asarray(truth, dtype=bool)
+    flagged = res["trust_vcr"] == "fe_advised"
+    return _score(bad[ok], flagged[ok]), frame, res, bad, ok
+
+
 def _bond_decisions(sset, rows: pd.DataFrame, tol, points: list) -> dict:
     """Velocity queries at every velocity the held-out searches ran, against their outcomes."""
-    recs = []
+    recs, truth = [], []
     for _, r in rows.iterrows():
         detail = json.loads(r.get("detail_json") or "{}") if "detail_json" in rows else {}
         for v in detail.get("velocities") or []:
             if v.get("failed") or v.get("bonded") is None:
                 continue
-            recs.append({**{f: r[f] for f in FIELDS}, "velocity_m_s": float(v["velocity_m_s"]),
-                         "_bonded": bool(v["bonded"])})  # fmt: skip
-    if not recs:
-        return _score(np.zeros(0, dtype=bool), np.zeros(0, dtype=bool))
-    frame = pd.DataFrame(recs)
-    res = evaluate(sset, _from_frame(frame[list(FIELDS)]), tol)
-    p = res["p_bond"]
-    ok = np.isfinite(p)
-    truth = frame["_bonded"].to_numpy(bool)
-    bad = (p >= 0.5) != truth
-    flagged = res["trust_vcr"] == "fe_advised"
+            recs.append({**{f: r[f] for f in FIELDS}, "velocity_m_s": float(v["velocity_m_s"])})
+            truth.append(bool(v["bonded"]))
+    score, frame, res, bad, ok = _decisions(sset, recs, truth, tol)
     for i in np.flatnonzero(ok):
         v = float(frame["velocity_m_s"].iloc[i])
-        st = res["trust_vcr"][i]
-        points.append(_point("bond_decision", frame, i, v, bool(truth[i]), p[i], st, bad[i]))
-    return _score(bad[ok], flagged[ok])
+        st, p = res["trust_vcr"][i], res["p_bond"][i]
+        points.append(_point("bond_decision", frame, i, v, truth[i], p, st, bad[i]))
+    return score
 
 
 GRID = np.arange(300.0, 1000.0 + 1e-9, 25.0)
@@ -257,21 +271,11 @@ def _grid_decisions(sset, rows: pd.DataFrame, results: pd.DataFrame, tol) -> dic
             if v >= vcr or v <= vcr - w:
                 recs.append({**{f: r[f] for f in FIELDS}, "velocity_m_s": float(v)})
                 truth.append(bool(v >= vcr))
-    if "status" in results and "error" in results:
-        failed = results[(results["output"] == "vcr") & (results["status"] == "failed")]
-        for _, r in failed.iterrows():
-            m = _NO_BOND.search(str(r["error"] or ""))
-            for v in GRID[GRID <= float(m.group(1))] if m else ():
-                recs.append({**{f: r[f] for f in FIELDS}, "velocity_m_s": float(v)})
-                truth.append(False)
-    if not recs:
-        return _score(np.zeros(0, dtype=bool), np.zeros(0, dtype=bool))
-    frame = pd.DataFrame(recs)
-    res = evaluate(sset, _from_frame(frame[list(FIELDS)]), tol)
-    p = res["p_bond"]
-    ok = np.isfinite(p)
-    bad = (p >= 0.5) != np.asarray(truth)
-    return _score(bad[ok], (res["trust_vcr"] == "fe_advised")[ok])
+    for fs, bound in _no_bond(results):
+        for v in GRID[GRID <= bound]:
+            recs.append({**fs, "velocity_m_s": float(v)})
+            truth.append(False)
+    return _decisions(sset, recs, truth, tol)[0]
 
 
 def format_holdout(report: dict) -> str:
