@@ -21,9 +21,11 @@ from .surface import subset_nodal_areas
     P_CAPTURE,
     P_INSIDE_TOL,
     P_SHEAR_LIMIT,
-) = range(9)
+    P_THICKNESS_LIMIT,
+    P_PASSIVE,
+) = range(11)
 
-N_PARAMS = 9
+N_PARAMS = 11
 
 # Layout of the stats array returned by contact_pass (documented in node_to_surface.py).
 (
@@ -55,6 +57,7 @@ def _search(
     f,
     face_bb,
     face_cap,
+    face_pen,
     cell_start,
     cell_items,
     grid,
@@ -76,6 +79,7 @@ def _search(
             faces,
             face_bb,
             face_cap,
+            face_pen,
             cell_start,
             cell_items,
             grid,
@@ -119,6 +123,7 @@ def _forces(
     slave_elem,
     face_elem,
     s_area,
+    s_wn,
     elem_mat,
     mat_params,
     eps_p,
@@ -126,6 +131,7 @@ def _forces(
     temp,
 ):
     """Phase C (parallel over candidate slaves): normal and friction force, per-slave stats."""
+    passive = params[P_PASSIVE] > 0.5
     mu = params[P_FRICTION]
     k_tau = params[P_SHEAR_LIMIT]
     spen = params[P_PENALTY_SCALE]
@@ -169,6 +175,25 @@ def _forces(
             if excess > 0.0:
                 fv = beta * m_r * excess / dt
         fn = fk + fv
+        if passive:
+            # The normal force may not do net positive work on the pair over a contact
+            # episode (Armero & Petocz 1998: a contact that creates energy is not a
+            # constraint): the penalty part, whose stiffness follows dt and m_r and which
+            # faces switching under a slave can load suddenly, goes when this step's normal
+            # work (trapezoidal, the relative normal velocity before and after) would take
+            # the slave's running total above zero.
+            dw = 0.5 * dt * fn * (vn + wn + dt * r_inv * fv)
+            if fk > 0.0 and s_wn[s] + dw > 0.0:
+                fk = 0.0
+                wn = vn + dt * an
+                fv = 0.0
+                if beta > 0.0:
+                    excess = -max(g, 0.0) / dt - wn
+                    if excess > 0.0:
+                        fv = beta * m_r * excess / dt
+                fn = fv
+                dw = 0.5 * dt * fn * (vn + wn + dt * r_inv * fv)
+            s_wn[s] += dw
         if not fn > 0.0:
             continue
         wn_after = wn + dt * r_inv * fv
@@ -233,6 +258,7 @@ def contact_kernel(
     heat_elem,
     face_bb,
     face_cap,
+    face_pen,
     face_len,
     cell_start,
     cell_items,
@@ -250,6 +276,7 @@ def contact_kernel(
     slave_faces,
     slave_local,
     s_area,
+    s_wn,
     elem_mat,
     mat_params,
     eps_p,
@@ -285,6 +312,7 @@ def contact_kernel(
         f,
         face_bb,
         face_cap,
+        face_pen,
         cell_start,
         cell_items,
         grid,
@@ -302,6 +330,8 @@ def contact_kernel(
             n_act += 1
             for a in range(4):
                 w_node[faces[fc, a]] += s_shape[s, a]
+        else:
+            s_wn[s] = 0.0  # out of contact: the next contact is a new episode
     if params[P_SHEAR_LIMIT] > 0.0:
         subset_nodal_areas(x, slave_faces, slave_local, s_area)
     # (C)
@@ -326,6 +356,7 @@ def contact_kernel(
         slave_elem,
         face_elem,
         s_area,
+        s_wn,
         elem_mat,
         mat_params,
         eps_p,

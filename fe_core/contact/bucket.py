@@ -274,3 +274,38 @@ def point_bucket(px, py, pz, grid):
     return _bucket_id(
         int(fi), int(fj), int(fk), int(grid[G_NJ]), int(grid[G_NK]), int(grid[G_MASK])
     )
+
+
+@njit(cache=True, parallel=True)
+def penetration_limits(x, faces, face_opp, fraction, face_pen):
+    """Deepest accepted penetration behind every face into ``face_pen`` (m): ``fraction`` of the
+    thickness of the face's element, the distance along the face's unit normal (right-hand
+    rule, outward) from the centroid of the element's opposite face ``face_opp`` to the face's
+    centroid (0 for an element turned inside out).
+
+    A slave deeper than that behind a face is not on it: it came from elsewhere (the far side
+    of a thin sheet, a fold or a jet a few elements thick, where the capture distance, a fraction
+    of the face length, reaches through the master element).
+    """
+    for f in prange(faces.shape[0]):
+        n0, n1, n2, n3 = faces[f, 0], faces[f, 1], faces[f, 2], faces[f, 3]
+        ax = x[n2, 0] - x[n0, 0]
+        ay = x[n2, 1] - x[n0, 1]
+        az = x[n2, 2] - x[n0, 2]
+        bx = x[n3, 0] - x[n1, 0]
+        by = x[n3, 1] - x[n1, 1]
+        bz = x[n3, 2] - x[n1, 2]
+        nx = ay * bz - az * by
+        ny = az * bx - ax * bz
+        nz = ax * by - ay * bx
+        nl = np.sqrt(nx * nx + ny * ny + nz * nz)
+        d = 0.0
+        if nl > 0.0:
+            for c, nc in ((0, nx), (1, ny), (2, nz)):
+                cf = 0.25 * (x[n0, c] + x[n1, c] + x[n2, c] + x[n3, c])
+                co = 0.25 * (
+                    x[face_opp[f, 0], c] + x[face_opp[f, 1], c] + x[face_opp[f, 2], c]
+                    + x[face_opp[f, 3], c]
+                )  # fmt: skip
+                d += nc / nl * (cf - co)
+        face_pen[f] = fraction * max(d, 0.0)

@@ -458,6 +458,7 @@ def cohesive_pass(
                 work.cand,
                 sw.face_bb,
                 sw.face_cap,
+                sw.face_pen,
                 sw.cell_start,
                 sw.cell_items,
                 sw.grid,

@@ -14,7 +14,9 @@ The solver calls it twice with the roles swapped (symmetric two-pass). For each 
    This resolves the usual node-to-surface ambiguity at master edges (bars of equal section,
    whose corner nodes lie on the other bar's side planes; nodes sliding past an edge).
    Known limits: a master thinner than the capture distance (``capture * face length``) is
-   ambiguous, and symmetry-plane faces must be removed from the surfaces (``faces_on_plane``).
+   ambiguous unless ``thickness_limit`` releases the slaves deeper behind a face than that
+   fraction of its element's thickness; symmetry-plane faces must be removed from the surfaces
+   (``faces_on_plane``).
 2. Contact-point kinematics: relative velocity ``v_r = v_p - sum N_i v_i`` (mid-step) and the
    relative acceleration the *other* forces already in ``f`` would give, ``a_r = f_p/m_p -
    sum N_i f_i/m_i``. Hence ``contact_pass`` must be called after every other force (element,
@@ -101,9 +103,11 @@ from ._nts_kernel import (  # noqa: F401  (S_* and N_* are re-exported)
     P_HEAT_PARTITION,
     P_HEATING,
     P_INSIDE_TOL,
+    P_PASSIVE,
     P_PENALTY_SCALE,
     P_PREDICTIVE,
     P_SHEAR_LIMIT,
+    P_THICKNESS_LIMIT,
     S_ACTIVE,
     S_CONTACT_WORK,
     S_FRICTION_WORK,
@@ -122,6 +126,7 @@ from .bucket import (
     build_face_grid,
     face_boxes,
     inflate_boxes,
+    penetration_limits,
     table_capacity,
 )
 from .selection import speed_bound
@@ -154,6 +159,16 @@ class ContactParameters:
         than this from a face (either side) are not considered, in (0, 1].
     inside_tolerance : float
         Accepted overshoot of the natural coordinates beyond +-1, in [0, 0.25].
+    thickness_limit : float
+        A slave deeper behind a master face than this fraction of the face element's thickness
+        is not in contact with that face (``bucket.penetration_limits``): without it a capture
+        distance longer than a thin master element reaches through it and pulls nodes of the
+        far side in (a sheared sliver or a jet's root, the known limit above). In [0, 1]; 0
+        (default) is off. Needs ``make_contact_workspace(..., face_opp=...)``.
+    passive : bool
+        The normal force may do no net positive work on a slave over one contact episode: the
+        penalty part is dropped in a step that would take the slave's running normal work above
+        zero (the predictive part only stops closing motion). Off by default.
     shear_limit : float
         Friction stress limit (Abaqus ``TAUMAX``; Coulomb-Orowan friction): the tangential
         traction is at most ``shear_limit`` times the shear flow stress ``sigma_y / sqrt(3)`` of
@@ -172,6 +187,8 @@ class ContactParameters:
     capture: float = 0.3
     inside_tolerance: float = 0.02
     shear_limit: float = 0.0
+    thickness_limit: float = 0.0
+    passive: bool = False
 
     def __post_init__(self) -> None:
         ranges = {
@@ -183,10 +200,11 @@ class ContactParameters:
             "capture": (1e-6, 1.0),
             "inside_tolerance": (0.0, 0.25),
             "shear_limit": (0.0, 1.0),
+            "thickness_limit": (0.0, 1.0),
         }
         for fld in fields(self):
             val = getattr(self, fld.name)
-            if fld.name == "frictional_heating":
+            if fld.name in ("frictional_heating", "passive"):
                 if not isinstance(val, (bool, np.bool_)):
                     raise InputError(_WHERE, fld.name, val, "True or False")
                 continue
@@ -214,6 +232,8 @@ def pack_contact_parameters(p: ContactParameters) -> np.ndarray:
     a[P_CAPTURE] = p.capture
     a[P_INSIDE_TOL] = p.inside_tolerance
     a[P_SHEAR_LIMIT] = p.shear_limit
+    a[P_THICKNESS_LIMIT] = p.thickness_limit
+    a[P_PASSIVE] = 1.0 if p.passive else 0.0
     return a
 
 
@@ -231,6 +251,8 @@ class ContactWorkspace:
     n_faces: int
     face_bb: np.ndarray  # (nf, 6) expanded bounding boxes
     face_cap: np.ndarray  # (nf,) capture distance
+    face_pen: np.ndarray  # (nf,) deepest accepted penetration (inf: no limit)
+    face_opp: np.ndarray  # (nf, 4) opposite face of every face's element ((0, 4): none)
     face_len: np.ndarray  # (nf,) sqrt(area)
     cell_start: np.ndarray  # (2^k + 1,) CSR offsets
     cell_items: np.ndarray  # (capacity,) face ids
@@ -246,6 +268,7 @@ class ContactWorkspace:
     w_node: np.ndarray  # (n_nodes,) load share of master nodes (kept zero between calls)
     stats: np.ndarray  # (N_STATS,) output of the last call
     s_area: np.ndarray  # (ns,) tributary area of the slaves (friction stress limit only)
+    s_wn: np.ndarray  # (ns,) normal work of the slave's contact episode so far (passive only)
     bin_bb: np.ndarray  # (nf, 6) the grown boxes the grid was binned from (reused grid)
     binned: bool = False  # the grid holds bin_bb (build_grid with reuse)
     rebins: int = 0  # grids built (reuse: how often a box left its binned one)
@@ -255,6 +278,7 @@ class ContactWorkspace:
         self.counter[0] = 0
         self.w_node[:] = 0.0
         self.s_face[:] = -1
+        self.s_wn[:] = 0.0
         self.binned = False
 
     def grow(self, needed: int) -> None:
@@ -265,9 +289,11 @@ class ContactWorkspace:
 
 
 def make_contact_workspace(
-    n_nodes: int, slave_nodes: np.ndarray, faces: np.ndarray
+    n_nodes: int, slave_nodes: np.ndarray, faces: np.ndarray, face_opp: np.ndarray | None = None
 ) -> ContactWorkspace:
-    """Allocate the workspace of a pass of ``slave_nodes`` against ``faces`` (once per run)."""
+    """Allocate the workspace of a pass of ``slave_nodes`` against ``faces`` (once per run);
+    ``face_opp`` (nf, 4), the opposite face of every face's element
+    (``surface.opposite_faces``), for ``ContactParameters.thickness_limit``."""
     ns = int(np.asarray(slave_nodes).shape[0])
     nf = int(np.asarray(faces).shape[0])
     if n_nodes <= 0:
@@ -279,6 +305,12 @@ def make_contact_workspace(
         n_faces=nf,
         face_bb=np.zeros((nf, 6)),
         face_cap=np.zeros(nf),
+        face_pen=np.full(nf, np.inf),
+        face_opp=(
+            np.zeros((0, 4), dtype=np.int64)
+            if face_opp is None
+            else np.ascontiguousarray(face_opp, dtype=np.int64)
+        ),
         face_len=np.zeros(nf),
         cell_start=np.zeros(table_capacity(cap), dtype=np.int64),
         cell_items=np.zeros(cap, dtype=np.int64),
@@ -294,6 +326,7 @@ def make_contact_workspace(
         w_node=np.zeros(int(n_nodes)),
         stats=np.zeros(N_STATS),
         s_area=np.zeros(ns),
+        s_wn=np.zeros(ns),
         bin_bb=np.zeros((nf, 6)),
     )
 
@@ -324,6 +357,12 @@ def build_grid(
     the grid is rebuilt about every ``BIN_MARGIN * length / (v dt)`` steps instead of each one.
     """
     delta_abs = 2.0 * dt * speed_bound(v, slave_nodes, faces)
+    if params[P_THICKNESS_LIMIT] > 0.0:
+        if work.face_opp.shape[0] != faces.shape[0]:
+            raise InputError(
+                "build_grid", "face_opp", work.face_opp.shape, "(nf, 4) with thickness_limit > 0"
+            )
+        penetration_limits(x, faces, work.face_opp, params[P_THICKNESS_LIMIT], work.face_pen)
     args = (
         x,
         faces,
@@ -448,6 +487,7 @@ def contact_pass(
         heat_elem,
         work.face_bb,
         work.face_cap,
+        work.face_pen,
         work.face_len,
         work.cell_start,
         work.cell_items,
@@ -464,6 +504,7 @@ def contact_pass(
         work.stats,
         *slave_faces,
         work.s_area,
+        work.s_wn,
         *strength,
     )
     return work.stats

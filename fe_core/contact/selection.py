@@ -45,11 +45,14 @@ def rel_kinematics(p, n0, n1, n2, n3, s0, s1, s2, s3, v, f, mass, c):
 
 @njit(cache=True)
 def select_face(
-    p, prev, x, v, f, mass, faces, face_bb, face_cap, cell_start, cell_items, grid, tol, dt
-):
+    p, prev, x, v, f, mass, faces, face_bb, face_cap, face_pen, cell_start, cell_items, grid,
+    tol, dt,
+):  # fmt: skip
     """Master face of slave node ``p`` among the bucket candidates.
 
-    Accepted candidates (projection within ``1 + tol``, ``|gap| <= face_cap``) are ranked:
+    Accepted candidates (projection within ``1 + tol``, ``|gap| <= face_cap``, and a
+    penetration ``-gap <= face_pen``: not deeper behind the face than the limit the master
+    element's thickness sets, ``bucket.face_boxes``) are ranked:
     (1) the face chosen at the previous call, if it still needs contact; then (2) strictly inside
     before tolerance band, (3) needing contact (``g < 0`` or predicted ``g + dt (v_n + dt a_n) <
     0``) before not, (4) smallest ``|g|``. Rule (1) resolves the classic node-to-surface
@@ -91,7 +94,7 @@ def select_face(
         if p == n0 or p == n1 or p == n2 or p == n3:
             continue
         xi, eta, g, nx, ny, nz = project_to_quad(px, py, pz, x, n0, n1, n2, n3)
-        if abs(xi) > lim or abs(eta) > lim or abs(g) > face_cap[fc]:
+        if abs(xi) > lim or abs(eta) > lim or abs(g) > face_cap[fc] or -g > face_pen[fc]:
             continue
         inside = abs(xi) <= 1.0 + 1e-9 and abs(eta) <= 1.0 + 1e-9
         xi = min(1.0, max(-1.0, xi))  # clamp: the N_i stay a partition of unity >= 0

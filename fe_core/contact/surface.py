@@ -122,6 +122,42 @@ def exterior_faces(elements: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(faces), elem
 
 
+def opposite_faces(elements: np.ndarray, faces: np.ndarray, face_elem: np.ndarray) -> np.ndarray:
+    """The face opposite every face of ``faces`` in its element (hex8 faces come in opposite
+    pairs ``HEX_FACES[2k]``, ``HEX_FACES[2k + 1]``).
+
+    Parameters
+    ----------
+    elements : (n_elems, 8) int
+        Hex connectivity.
+    faces : (nf, 4) int
+        Faces of the elements ``face_elem`` (any node order).
+    face_elem : (nf,) int
+        Element of every face.
+
+    Returns
+    -------
+    (nf, 4) int64
+        Nodes of the opposite face, in ``HEX_FACES`` order.
+
+    Raises
+    ------
+    InputError
+        A face that is not a face of its element.
+    """
+    e = _check_elements(elements)
+    fc = _check_faces(faces)
+    fe = np.asarray(face_elem, dtype=np.int64)
+    local = e[fe][:, HEX_FACES]  # (nf, 6, 4)
+    match = np.all(np.sort(local, axis=2) == np.sort(fc, axis=1)[:, None, :], axis=2)
+    found = match.any(axis=1)
+    if not found.all():
+        bad = int(np.flatnonzero(~found)[0])
+        raise InputError("opposite_faces", "faces", bad, "faces of their elements face_elem")
+    idx = np.argmax(match, axis=1)
+    return np.ascontiguousarray(local[np.arange(len(fc)), idx ^ 1], dtype=np.int64)
+
+
 def faces_on_plane(
     nodes: np.ndarray, faces: np.ndarray, axis: int, value: float, tol: float
 ) -> np.ndarray:

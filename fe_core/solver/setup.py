@@ -253,7 +253,12 @@ def _contact_passes(
         make_contact_workspace,
         pack_contact_parameters,
     )
-    from fe_core.contact.surface import local_faces, node_to_element, surface_nodes
+    from fe_core.contact.surface import (
+        local_faces,
+        node_to_element,
+        opposite_faces,
+        surface_nodes,
+    )
 
     passes: list[ContactPass] = []
     keys: list = []
@@ -267,7 +272,8 @@ def _contact_passes(
             m_faces, m_face_elem = surf.get(*master)
             s_nodes = surface_nodes(s_faces)
             s_elem = node_to_element(conn, s_nodes)
-            ws = make_contact_workspace(x0.shape[0], s_nodes, m_faces)
+            opp = opposite_faces(conn, m_faces, m_face_elem) if params.thickness_limit else None
+            ws = make_contact_workspace(x0.shape[0], s_nodes, m_faces, opp)
             passes.append(
                 ContactPass(
                     slave_body=slave[0],

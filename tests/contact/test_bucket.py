@@ -41,7 +41,8 @@ def bucket_select(p, x, faces, w):
     zero = np.zeros_like(xs)
     k = len(x)
     return select_face(
-        k, -1, xs, zero, zero, np.ones(k + 1), faces, w.face_bb, w.face_cap, w.cell_start,
+        k, -1, xs, zero, zero, np.ones(k + 1), faces, w.face_bb, w.face_cap, w.face_pen,
+        w.cell_start,
         w.cell_items, w.grid, TOL, 0.0,
     )[:7]  # fmt: skip
 

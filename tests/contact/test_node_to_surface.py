@@ -67,7 +67,8 @@ def run(x, v, m, params, dt, steps, body_force=None, heat=None):
 def test_parameters_validate_and_pack():
     p = ContactParameters()
     assert (p.friction, p.frictional_heat_fraction, p.heat_partition) == (0.3, 0.9, 0.5)
-    assert pack_contact_parameters(p).shape == (9,)  # the friction stress limit: 0, off
+    # the friction stress limit, the thickness limit and passivity: off
+    assert pack_contact_parameters(p).shape == (11,)
     for field, bad in [
         ("friction", -0.1),
         ("heat_partition", 1.5),
