@@ -20,7 +20,10 @@ Comput. Methods Appl. Mech. Eng. 99, 235-394). This module is that remedy, switc
    symmetry plane move within the plane (the mean over the mirrored elements has no normal
    part). The material boundary therefore never moves: only the mesh inside it. The move may
    not degrade: an element may not end shorter (volume over largest face) than the shortest
-   element at any of its nodes was; the moves that would are taken back.
+   element at any of its nodes was; the moves that would are taken back. The nodes of a
+   folded element (corner Jacobian below the trigger) take instead the trial move that most
+   raises the smallest corner Jacobian of their elements (``ale_kernels.untangle_moves``):
+   averaging can leave an element folded next to an O-grid's irregular nodes.
 3. **Remap** (first-order donor cell, Benson 1992 section 4): every internal face whose nodes
    moved sweeps the volume ``dV`` of the hexahedron between its old and new position (exact
    trilinear volume, ``hex8_kinematics.volume_gradient``); that volume of the upwind element's
@@ -52,10 +55,12 @@ from fe_core.element.hex8_chunk import CHUNK
 from fe_core.element.hex8_kinematics import HEX_FACES
 from fe_core.solver.ale_kernels import (
     corner_jacobians,
+    corner_jacobians_of,
     distorted,
     lengths_of,
     remap_kernel,
     smooth_targets,
+    untangle_moves,
 )
 from fe_core.solver.subcycling import level_phases
 
@@ -231,6 +236,18 @@ class AdaptiveMesh:
             return None
         dx = np.zeros((cand.size, 3))
         smooth_targets(x, conn, self.ne_ptr, self.ne_idx, cand, self.code, self.step, dx)
+        if self.sj_floor.size:
+            # the nodes of folded elements take the trial move that unfolds them most
+            # (Laplacian averaging can leave them folded next to an O-grid's irregular nodes)
+            sj = np.empty(bad.size)
+            corner_jacobians_of(x, conn, bad, sj)
+            folded = np.zeros(x.shape[0], dtype=bool)
+            folded[conn[bad[sj < self.sj_floor[bad]]]] = True
+            which = folded[cand]
+            if which.any():
+                untangle_moves(
+                    x, conn, self.ne_ptr, self.ne_idx, cand, which, self.code, self.step, dx
+                )
         moved = np.any(dx != 0.0, axis=1)
         cand, dx = cand[moved], dx[moved]
         if cand.size == 0:

@@ -81,6 +81,92 @@ def smooth_targets(x, conn, ne_ptr, ne_idx, nodes, code, step, out):
         out[i, 2] = s * dz
 
 
+@njit(cache=True)
+def _worst_at(x, conn, ne_ptr, ne_idx, p, xe):
+    """Smallest scaled corner Jacobian over the elements of node ``p`` at positions ``x``."""
+    worst = 1.0
+    for k in range(ne_ptr[p], ne_ptr[p + 1]):
+        _gather(x, conn, ne_idx[k], xe)
+        worst = min(worst, min_scaled_corner_jacobian(xe))
+    return worst
+
+
+@njit(cache=True)
+def untangle_moves(x, conn, ne_ptr, ne_idx, nodes, which, code, step, dx):
+    """Replace the smoothing move of the nodes ``which`` of ``nodes`` (the nodes of folded
+    elements) by the trial move that most raises the smallest scaled corner Jacobian of their
+    elements, if one does: the smoothing move, half of it, or ``+-step`` mean edges along
+    each free axis (a greedy, derivative-free form of the optimisation-based untangling of
+    Knupp 2001, Comput. Methods Appl. Mech. Eng. 190, 3389-3407). Laplacian averaging alone
+    can leave a folded element folded, or fold it, next to the irregular nodes of an O-grid.
+
+    Nodes are taken in order, each seeing the moves already chosen (Gauss-Seidel).
+
+    Parameters
+    ----------
+    nodes : (k,) int64
+        The nodes of the move, ``dx`` (k, 3) their smoothing displacements (m), in/out.
+    which : (k,) bool
+        The nodes to untangle.
+    code : (n,) int64
+        Move codes (``FREE`` or ``1 + axis``; no others reach here).
+    step : float
+        Trial length, as a fraction of the mean edge at the node.
+    """
+    xt = x.copy()
+    for i in range(nodes.shape[0]):
+        p = nodes[i]
+        for c in range(3):
+            xt[p, c] = x[p, c] + dx[i, c]
+    xe = np.empty((8, 3))
+    trial = np.empty((9, 3))
+    for i in range(nodes.shape[0]):
+        if not which[i]:
+            continue
+        p = nodes[i]
+        lsum = 0.0
+        nl = 0
+        for k in range(ne_ptr[p], ne_ptr[p + 1]):
+            e = ne_idx[k]
+            for a in range(8):
+                if conn[e, a] == p:
+                    for b in range(8):
+                        if _edge(a, b):
+                            q = conn[e, b]
+                            d2 = 0.0
+                            for c in range(3):
+                                d2 += (x[q, c] - x[p, c]) ** 2
+                            lsum += np.sqrt(d2)
+                            nl += 1
+        h = step * lsum / max(nl, 1)
+        for c in range(3):
+            trial[0, c] = 0.0
+            trial[1, c] = dx[i, c]
+            trial[2, c] = 0.5 * dx[i, c]
+        nt = 3
+        fixed_axis = code[p] - 1 if code[p] >= 1 else -1
+        for c in range(3):
+            if c == fixed_axis:
+                continue
+            for sgn in (-1.0, 1.0):
+                for cc in range(3):
+                    trial[nt, cc] = 0.0
+                trial[nt, c] = sgn * h
+                nt += 1
+        best = -2.0
+        bt = 1
+        for t in range(nt):
+            for c in range(3):
+                xt[p, c] = x[p, c] + trial[t, c]
+            w = _worst_at(xt, conn, ne_ptr, ne_idx, p, xe)
+            if w > best + 1e-12:
+                best = w
+                bt = t
+        for c in range(3):
+            dx[i, c] = trial[bt, c]
+            xt[p, c] = x[p, c] + trial[bt, c]
+
+
 @njit(cache=True, inline="always")
 def _gather(x, conn, e, xe):
     """The corner coordinates of element ``e`` into ``xe`` (8, 3)."""
@@ -111,6 +197,15 @@ def corner_jacobians(x, conn, out):
         xe = np.empty((8, 3))
         _gather(x, conn, e, xe)
         out[e] = min_scaled_corner_jacobian(xe)
+
+
+@njit(cache=True)
+def corner_jacobians_of(x, conn, elems, out):
+    """Smallest scaled corner Jacobian of the elements ``elems`` into ``out`` (k,)."""
+    xe = np.empty((8, 3))
+    for i in range(elems.shape[0]):
+        _gather(x, conn, elems[i], xe)
+        out[i] = min_scaled_corner_jacobian(xe)
 
 
 @njit(cache=True, parallel=True)

@@ -6,7 +6,13 @@ import pytest
 
 from fe_core.mesh.structured import box_mesh
 from fe_core.solver.ale import FREE, FROZEN, internal_faces, move_codes, node_elements
-from fe_core.solver.ale_kernels import remap_kernel, smooth_targets, swept_volume
+from fe_core.solver.ale_kernels import (
+    corner_jacobians_of,
+    remap_kernel,
+    smooth_targets,
+    swept_volume,
+    untangle_moves,
+)
 
 
 def _patch(n=4, seed=0):
@@ -149,6 +155,40 @@ def test_smoothing_thickens_a_sliver_row_and_stays_in_its_plane():
     assert np.all(np.linalg.norm(dx, axis=1) <= 0.1 * (4 * 1.0 + 0.05 + 1.0) / 6 + 1e-12)
     plane = code[nodes] == 2
     assert np.all(dx[plane, 1] == 0.0)
+
+
+def test_untangling_unfolds_what_averaging_leaves_folded():
+    # a 2x2x2 block whose centre node is pushed through a corner of its elements: the
+    # untangling move raises the smallest corner Jacobian above the averaging move's, and a
+    # node whose elements are sound is not made worse
+    g = np.linspace(0.0, 2.0, 3)
+    mesh = box_mesh(g, g, g)
+    conn, x = mesh.elements, mesh.nodes.copy()
+    centre = int(np.flatnonzero(np.all(np.isclose(x, 1.0), axis=1))[0])
+    x[centre] += [0.75, 0.7, 0.65]  # folds the elements at the centre's far corner
+    vmask = np.ones_like(x)
+    code = move_codes(conn, np.arange(len(conn)), vmask)
+    ptr, idx = node_elements(conn, len(x))
+    nodes = np.array([centre], dtype=np.int64)
+
+    def worst(disp):
+        xt = x.copy()
+        xt[centre] += disp
+        out = np.empty(len(conn))
+        corner_jacobians_of(xt, conn, np.arange(len(conn), dtype=np.int64), out)
+        return out.min()
+
+    assert worst(np.zeros(3)) < 0.0
+    lap = np.zeros((1, 3))
+    smooth_targets(x, conn, ptr, idx, nodes, code, 0.1, lap)
+    dx = lap.copy()
+    untangle_moves(x, conn, ptr, idx, nodes, np.array([True]), code, 0.5, dx)
+    assert worst(dx[0]) > worst(lap[0]) and worst(dx[0]) > worst(np.zeros(3))
+    # a sound node keeps its place or improves
+    x[centre] = 1.0
+    keep = np.zeros((1, 3))
+    untangle_moves(x, conn, ptr, idx, nodes, np.array([True]), code, 0.5, keep)
+    assert worst(keep[0]) >= worst(np.zeros(3)) - 1e-12
 
 
 # -- in the engine ------------------------------------------------------------------------------
