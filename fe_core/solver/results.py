@@ -88,6 +88,7 @@ def element_fields(st, added_mass_ratio: np.ndarray) -> dict:
         "specific_internal_energy": st.e_int.copy(),
         "added_mass_ratio": added_mass_ratio.copy(),
         "eroded": st.eroded.astype(np.float64),
+        "hourglass_work": st.e_hg.copy(),
     }
 
 
