@@ -111,7 +111,11 @@ def test_the_holdout_store_is_fresh_fe_and_its_report_is_reproduced(store):
     shipped = json.loads((MODELS / "holdout.json").read_text())
     again = holdout_report(load_models(MODELS), held)
     for kind in ("vcr_value", "bond_decision", "bond_decision_grid"):
-        assert again[kind] == shipped[kind], kind
+        # counts exactly; errors to round-off (the last digits follow the BLAS and the CPU)
+        assert again[kind] == pytest.approx(shipped[kind], rel=1e-9, abs=0.0), kind
+        for k, val in shipped[kind].items():
+            if isinstance(val, int):
+                assert again[kind][k] == val, (kind, k)
     for out in OUTPUTS:
         assert again["outputs"][out] == pytest.approx(shipped["outputs"][out]), out
 
