@@ -69,10 +69,12 @@ MAX_ASPECT_RATIO = 20.0
 CORNER_JACOBIAN_LIMIT = -0.5
 
 #: the large-distortion remedy of ``build_model(..., remedy=True)`` (docs/design.md, "Large
-#: distortion"): friction capped at the weaker side's shear flow stress, and ALE smoothing with
-#: a conservative remap of the regions whose elements lost 70 % of their stable step or whose
-#: corner Jacobian fell below 0.2 (measured on the hard cases, docs/verification.md)
-REMEDY_SHEAR_LIMIT = 1.0
+#: distortion"): friction capped at the weaker side's shear flow stress, a contact released
+#: deeper than half the master element's thickness, a passive (non-generating) normal force,
+#: and ALE smoothing with a conservative remap of the regions whose elements lost 70 % of their
+#: stable step or whose corner Jacobian fell below 0.2, folded elements untangled (measured on
+#: the hard cases, docs/verification.md)
+REMEDY_CONTACT = {"shear_limit": 1.0, "thickness_limit": 0.5, "passive": True}
 REMEDY_ALE = {"ale_dt_fraction": 0.3, "ale_jacobian_limit": 0.2}
 
 
@@ -173,7 +175,7 @@ def build_model(
         2; 0: single rate). ``docs/performance.md`` gives its speed-up and how much it moves DR,
         crater depth and rebound.
     remedy : bool
-        The large-distortion remedy (``REMEDY_SHEAR_LIMIT``, ``REMEDY_ALE``) on: what the
+        The large-distortion remedy (``REMEDY_CONTACT``, ``REMEDY_ALE``) on: what the
         hard cases (soft particles on hard substrates) need to run to the end. Off by default:
         the shipped campaigns ran without it.
     """
@@ -245,7 +247,7 @@ def build_model(
     if remedy:
         from fe_core.contact.node_to_surface import ContactParameters
 
-        contact["parameters"] = ContactParameters(shear_limit=REMEDY_SHEAR_LIMIT)
+        contact["parameters"] = ContactParameters(**REMEDY_CONTACT)
         solver.update(REMEDY_ALE)
     model = Model(
         bodies=bodies,
