@@ -12,6 +12,9 @@ Definitions (D the volume-equivalent diameter, particle and substrate as run):
 * ``crater_depth_over_d``: deepest point of the substrate's initially flat top surface (the
   nodes of its face set ``"contact_top"``) / D.
 * ``max_peeq``, ``max_temperature_K``: maxima over the particle's elements.
+* ``molten_volume_fraction``: the particle's volume in elements within 1 K of its material's
+  melting point (no shear strength left; nothing heats an element past it, docs/design.md
+  "Melting"), over its volume.
 """
 
 from __future__ import annotations
@@ -69,6 +72,8 @@ def deformation_metrics(result, model, diameter: float, reduction: Reduction | s
     crater = float(max(0.0, -sx[top, 2].min())) if top.size else 0.0
     peeq = result.elements["peeq"][sl]
     temp = result.elements["temperature"][sl]
+    vol = result.elements["volume"][sl]
+    t_melt = model.bodies[model.body_index(PARTICLE)].material.melt_temperature
     return {
         "dr": float(r0 / r1),
         "r_eq_initial_m": float(r0),
@@ -79,6 +84,7 @@ def deformation_metrics(result, model, diameter: float, reduction: Reduction | s
         "crater_depth_over_d": crater / diameter,
         "max_peeq": float(peeq.max()),
         "max_temperature_K": float(temp.max()),
+        "molten_volume_fraction": float(vol[temp >= t_melt - 1.0].sum() / vol.sum()),
     }
 
 
