@@ -12,7 +12,7 @@ $(VENV)/.installed: pyproject.toml
 run: $(VENV)/.installed
 	$(VENV)/bin/csrom app
 
-# the whole suite, slow verification and validation tests included (~14 min on 2 cores)
+# the whole suite, slow verification and validation tests included (~8 min on 2 cores)
 test: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
