@@ -40,7 +40,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             out = remedy_overhead(resolution=args.resolution or 8, rounds=args.repeats)
         else:
             res = [args.resolution] if args.resolution else [8, 12]
-            rows = bench_hard_cases(args.case, res, remedy=not args.no_remedy)
+            rows = bench_hard_cases(
+                args.case, res, remedy=not args.no_remedy, heat_conduction=args.heat_conduction
+            )
             out = {"cases": rows}
     else:  # pragma: no cover - argparse restricts choices
         raise InputError("csrom bench", "target", args.target, "one of the targets")
@@ -294,6 +296,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--case", action="append", default=None, help="a hard case by name (repeatable; hard-cases)"
     )
     b.add_argument("--no-remedy", action="store_true", help="without the remedy (hard-cases)")
+    b.add_argument(
+        "--heat-conduction",
+        choices=["auto", "on", "off"],
+        default="auto",
+        help="heat conduction of every case (hard-cases; default: the scene's rule)",
+    )
     b.add_argument(
         "--overhead", action="store_true", help="the remedy's cost on a clean run (hard-cases)"
     )

@@ -57,16 +57,24 @@ HARD_CASES: dict[str, dict] = {
 }  # fmt: skip
 
 
-def run_case(name: str, resolution: int, remedy: bool = True, subcycle_levels: int = 3) -> dict:
+def run_case(
+    name: str,
+    resolution: int,
+    remedy: bool = True,
+    subcycle_levels: int = 3,
+    heat_conduction: str = "auto",
+) -> dict:
     """One hard case at ``resolution`` elements per radius; the figures of the module
-    docstring (``status`` ``"completed"`` or ``"failed"`` with the guard's message)."""
+    docstring (``status`` ``"completed"`` or ``"failed"`` with the guard's message).
+    ``heat_conduction`` overrides the scene's (``Scene.heat_conduction``: "auto", "on",
+    "off"), for a convergence study at one model."""
     from csrom.impact.metrics import deformation_metrics
     from csrom.impact.model_setup import build_model
     from csrom.impact.scene import Scene
     from csrom.materials import resolve
     from fe_core.solver.explicit import run
 
-    scene = Scene(resolution=resolution, **HARD_CASES[name])
+    scene = Scene(resolution=resolution, heat_conduction=heat_conduction, **HARD_CASES[name])
     t0 = time.perf_counter()
     model, info = build_model(scene, remedy=remedy, subcycle_levels=subcycle_levels)
     res = run(model)
@@ -81,6 +89,7 @@ def run_case(name: str, resolution: int, remedy: bool = True, subcycle_levels: i
         "case": name,
         "resolution": resolution,
         "remedy": remedy,
+        "heat_conduction": scene.needs_conduction,
         "status": res.status,
         "message": res.message,
         "wall_s": round(wall, 1),
@@ -111,7 +120,10 @@ def run_case(name: str, resolution: int, remedy: bool = True, subcycle_levels: i
 
 
 def bench_hard_cases(
-    names: list[str] | None = None, resolutions=(8, 12), remedy: bool = True
+    names: list[str] | None = None,
+    resolutions=(8, 12),
+    remedy: bool = True,
+    heat_conduction: str = "auto",
 ) -> list[dict]:
     """``run_case`` for every case of ``names`` (default: all) at every resolution."""
     names = list(HARD_CASES) if not names else names
@@ -120,7 +132,9 @@ def bench_hard_cases(
         from fe_core.errors import InputError
 
         raise InputError("bench hard-cases", "case", unknown, f"names of {list(HARD_CASES)}")
-    return [run_case(n, r, remedy) for n in names for r in resolutions]
+    return [
+        run_case(n, r, remedy, heat_conduction=heat_conduction) for n in names for r in resolutions
+    ]
 
 
 def remedy_overhead(resolution: int = 8, rounds: int = 3) -> dict:

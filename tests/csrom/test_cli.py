@@ -53,6 +53,18 @@ def test_bench_hard_cases_json_tiny(capsys):
     assert row["max_temperature_K"] < row["particle_melt_K"]
 
 
+def test_bench_hard_cases_sets_the_conduction_of_every_case(capsys):
+    # Cu on 4340 at R/8: the auto rule runs it adiabatic; "on" conducts
+    args = ["bench", "hard-cases", "--case", "cu_4340_700", "--resolution", "8", "--json"]
+    rc = main(args)
+    (auto,) = json.loads(capsys.readouterr().out)["cases"]
+    rc_on = main([*args, "--heat-conduction", "on"])
+    (on,) = json.loads(capsys.readouterr().out)["cases"]
+    assert rc == rc_on == 0
+    assert auto["heat_conduction"] is False and on["heat_conduction"] is True
+    assert on["status"] == "completed" and on["max_temperature_K"] < auto["max_temperature_K"]
+
+
 def test_bench_hard_cases_names_a_bad_case(capsys):
     rc = main(["bench", "hard-cases", "--case", "no_such_case", "--json"])
     assert rc == 2
