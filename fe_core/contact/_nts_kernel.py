@@ -101,6 +101,18 @@ def _search(
         s_normal[s, 2] = nz
 
 
+@njit(cache=True, inline="always")
+def _predictive(beta, m_r, g, wn, dt):
+    """Predictive normal force (N): ``beta`` of the force that removes the closing speed
+    beyond landing exactly at ``g = 0`` after the step, ``wn`` the normal slip rate after the
+    step without it (module docstring of ``node_to_surface``, point 4)."""
+    if beta > 0.0:
+        excess = -max(g, 0.0) / dt - wn  # closing speed beyond landing exactly at g = 0
+        if excess > 0.0:
+            return beta * m_r * excess / dt
+    return 0.0
+
+
 @njit(cache=True, parallel=True)
 def _forces(
     v,
@@ -169,11 +181,7 @@ def _forces(
         k_pen = spen * m_r / (dt * dt)
         fk = k_pen * max(0.0, -g)
         wn = vn + dt * an + dt * r_inv * fk  # normal slip rate after the step, penalty only
-        fv = 0.0
-        if beta > 0.0:
-            excess = -max(g, 0.0) / dt - wn  # closing speed beyond landing exactly at g = 0
-            if excess > 0.0:
-                fv = beta * m_r * excess / dt
+        fv = _predictive(beta, m_r, g, wn, dt)
         fn = fk + fv
         if passive:
             # The normal force may not do net positive work on the pair over a contact
@@ -186,11 +194,7 @@ def _forces(
             if fk > 0.0 and s_wn[s] + dw > 0.0:
                 fk = 0.0
                 wn = vn + dt * an
-                fv = 0.0
-                if beta > 0.0:
-                    excess = -max(g, 0.0) / dt - wn
-                    if excess > 0.0:
-                        fv = beta * m_r * excess / dt
+                fv = _predictive(beta, m_r, g, wn, dt)
                 fn = fv
                 dw = 0.5 * dt * fn * (vn + wn + dt * r_inv * fv)
             s_wn[s] += dw

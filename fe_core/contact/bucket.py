@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .quad import quad_area
+from .quad import diagonal_cross, quad_area
 
 # Layout of the float64 ``grid`` descriptor written by ``build_face_grid``.
 G_OX, G_OY, G_OZ, G_INV_CELL, G_NI, G_NJ, G_NK, G_MASK, G_NENTRIES = range(9)
@@ -289,15 +289,7 @@ def penetration_limits(x, faces, face_opp, fraction, face_pen):
     """
     for f in prange(faces.shape[0]):
         n0, n1, n2, n3 = faces[f, 0], faces[f, 1], faces[f, 2], faces[f, 3]
-        ax = x[n2, 0] - x[n0, 0]
-        ay = x[n2, 1] - x[n0, 1]
-        az = x[n2, 2] - x[n0, 2]
-        bx = x[n3, 0] - x[n1, 0]
-        by = x[n3, 1] - x[n1, 1]
-        bz = x[n3, 2] - x[n1, 2]
-        nx = ay * bz - az * by
-        ny = az * bx - ax * bz
-        nz = ax * by - ay * bx
+        nx, ny, nz = diagonal_cross(x, n0, n1, n2, n3)
         nl = np.sqrt(nx * nx + ny * ny + nz * nz)
         d = 0.0
         if nl > 0.0:

@@ -126,15 +126,20 @@ def project_to_quad(px, py, pz, x, n0, n1, n2, n3):
 
 
 @njit(cache=True, inline="always")
-def quad_area(x, n0, n1, n2, n3):
-    """Area of a quad as half the cross product of its diagonals (m^2), exact when planar."""
+def diagonal_cross(x, n0, n1, n2, n3):
+    """Cross product of a quad's diagonals ``(x2 - x0) x (x3 - x1)`` (m^2): twice its area
+    vector, along its right-hand normal."""
     d1x = x[n2, 0] - x[n0, 0]
     d1y = x[n2, 1] - x[n0, 1]
     d1z = x[n2, 2] - x[n0, 2]
     d2x = x[n3, 0] - x[n1, 0]
     d2y = x[n3, 1] - x[n1, 1]
     d2z = x[n3, 2] - x[n1, 2]
-    cx = d1y * d2z - d1z * d2y
-    cy = d1z * d2x - d1x * d2z
-    cz = d1x * d2y - d1y * d2x
+    return d1y * d2z - d1z * d2y, d1z * d2x - d1x * d2z, d1x * d2y - d1y * d2x
+
+
+@njit(cache=True, inline="always")
+def quad_area(x, n0, n1, n2, n3):
+    """Area of a quad as half the cross product of its diagonals (m^2), exact when planar."""
+    cx, cy, cz = diagonal_cross(x, n0, n1, n2, n3)
     return 0.5 * np.sqrt(cx * cx + cy * cy + cz * cz)

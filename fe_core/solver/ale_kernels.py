@@ -38,8 +38,6 @@ def smooth_targets(x, conn, ne_ptr, ne_idx, nodes, code, step, out):
         cx = 0.0
         cy = 0.0
         cz = 0.0
-        lsum = 0.0
-        nl = 0
         k0, k1 = ne_ptr[p], ne_ptr[p + 1]
         for k in range(k0, k1):
             e = ne_idx[k]
@@ -48,19 +46,6 @@ def smooth_targets(x, conn, ne_ptr, ne_idx, nodes, code, step, out):
                 cx += x[q, 0]
                 cy += x[q, 1]
                 cz += x[q, 2]
-            # the element's edges at this node
-            for a in range(8):
-                if conn[e, a] == p:
-                    for b in range(8):
-                        q = conn[e, b]
-                        # the three edge neighbours of local node a: differ in one bit of the
-                        # (xi, eta, zeta) corner index
-                        if _edge(a, b):
-                            dx = x[q, 0] - x[p, 0]
-                            dy = x[q, 1] - x[p, 1]
-                            dz = x[q, 2] - x[p, 2]
-                            lsum += np.sqrt(dx * dx + dy * dy + dz * dz)
-                            nl += 1
         n = 8.0 * (k1 - k0)
         dx = cx / n - x[p, 0]
         dy = cy / n - x[p, 1]
@@ -74,11 +59,35 @@ def smooth_targets(x, conn, ne_ptr, ne_idx, nodes, code, step, out):
             else:
                 dz = 0.0
         dl = np.sqrt(dx * dx + dy * dy + dz * dz)
-        cap = step * lsum / max(nl, 1)
+        lsum, nl = _edge_sum(x, conn, ne_ptr, ne_idx, p)
+        cap = step * lsum / nl
         s = 1.0 if dl <= cap else cap / dl
         out[i, 0] = s * dx
         out[i, 1] = s * dy
         out[i, 2] = s * dz
+
+
+@njit(cache=True, inline="always")
+def _edge_sum(x, conn, ne_ptr, ne_idx, p):
+    """Summed length (m) and number of the element edges at node ``p`` (each counted once per
+    element): their mean is the scale of a node's move."""
+    lsum = 0.0
+    nl = 0
+    for k in range(ne_ptr[p], ne_ptr[p + 1]):
+        e = ne_idx[k]
+        for a in range(8):
+            if conn[e, a] == p:
+                for b in range(8):
+                    # the three edge neighbours of local node a: differ in one bit of the
+                    # (xi, eta, zeta) corner index
+                    if _edge(a, b):
+                        q = conn[e, b]
+                        dx = x[q, 0] - x[p, 0]
+                        dy = x[q, 1] - x[p, 1]
+                        dz = x[q, 2] - x[p, 2]
+                        lsum += np.sqrt(dx * dx + dy * dy + dz * dz)
+                        nl += 1
+    return lsum, max(nl, 1)
 
 
 @njit(cache=True)
@@ -124,21 +133,8 @@ def untangle_moves(x, conn, ne_ptr, ne_idx, nodes, which, code, step, dx):
         if not which[i]:
             continue
         p = nodes[i]
-        lsum = 0.0
-        nl = 0
-        for k in range(ne_ptr[p], ne_ptr[p + 1]):
-            e = ne_idx[k]
-            for a in range(8):
-                if conn[e, a] == p:
-                    for b in range(8):
-                        if _edge(a, b):
-                            q = conn[e, b]
-                            d2 = 0.0
-                            for c in range(3):
-                                d2 += (x[q, c] - x[p, c]) ** 2
-                            lsum += np.sqrt(d2)
-                            nl += 1
-        h = step * lsum / max(nl, 1)
+        lsum, nl = _edge_sum(x, conn, ne_ptr, ne_idx, p)
+        h = step * lsum / nl
         for c in range(3):
             trial[0, c] = 0.0
             trial[1, c] = dx[i, c]
